@@ -1,0 +1,270 @@
+"""Steady-state operating points and speed-torque curves of a motor under ideal traveling-wave drive.
+
+This is the user-facing side of the ideal-wave model: it turns a :class:`~.drive.Drive` and a load torque
+into an :class:`OperatingPoint` with the thesis's performance metrics (2.2.6) and loss breakdown (5.40),
+and traces whole curves by continuation in torque.
+
+Sign conventions (DESIGN.md): positive speed is rotation toward +θ; the load torque opposes the motion
+the drive produces, so ``load_torque > 0`` is a brake whichever way the motor turns.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import ideal_solver, performance
+from .contact import Interface
+from .ideal_wave import ContactSurface
+
+#: A drive is treated as an ideal traveling wave when the minor wave component of its modal forcing is
+#: below this fraction of the major one.
+IDEAL_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """A solved steady state (or the report that none exists).
+
+    Attributes
+    ----------
+    converged : bool
+        False when no steady state exists for this load (stall) or the solver failed; the message says which.
+    message : str
+    speed : float
+        Rotor speed [rad/s].
+    load_torque : float
+        Load torque opposing the motion [N m].
+    input_power, output_power : float
+        Electrical input (2.75) and mechanical output (2.68) power [W].
+    efficiency : float
+        output / input [-] (2.67).
+    losses : performance.Losses
+    stator_modal, rotor_modal : ndarray, shape (2,), complex
+        Modal phasors (Z_c, Z_s) relative to phase A's voltage [m kg^½].
+    stator_amplitude, rotor_amplitude : float
+        Wave amplitude of w at the mean contact radius [m].
+    rotor_height : float
+        Rigid-body rotor height h_r [m].
+    contact_fraction, stick_fraction : float
+        Contact and stick fractions of the annulus-period [-].
+    currents : ndarray, shape (2,), complex
+        Array currents [A] relative to phase A's voltage.
+    sensor_voltage : complex or None
+        Open-circuit sensor-electrode voltage [V]; None when the motor has none.
+    profiles : dict or None
+        Contact profiles (Figure 5.5) when requested.
+    iterations : int
+    residual : float
+        Scaled residual max-norm of the final iterate.
+    """
+
+    converged: bool
+    message: str
+    speed: float
+    load_torque: float
+    input_power: float
+    output_power: float
+    efficiency: float
+    losses: performance.Losses
+    stator_modal: np.ndarray
+    rotor_modal: np.ndarray
+    stator_amplitude: float
+    rotor_amplitude: float
+    rotor_height: float
+    contact_fraction: float
+    stick_fraction: float
+    currents: np.ndarray
+    sensor_voltage: complex
+    profiles: dict
+    iterations: int
+    residual: float
+    solution: object = None
+
+    @property
+    def balance_error(self):
+        """Relative closure error of P_in = P_out + Σ losses (5.39) [-]."""
+        return abs(self.input_power - self.output_power - self.losses.total) / max(abs(self.input_power), 1e-30)
+
+
+def contact_surface(motor, n_radial=7):
+    """Radial sampling of the motor's contact annulus (7 points as in 5.1.3)."""
+    c = motor.contact
+    return ContactSurface.annulus(c.r_in, c.r_out, motor.stator.surface, motor.rotor.surface,
+                                  faces=2 if motor.two_sided else 1, n_radial=n_radial)
+
+
+def contact_interface(motor, omega):
+    """Polymer springs and dampers of the motor at drive angular frequency ``omega`` (2.8)."""
+    c = motor.contact
+    return Interface.from_polymer(c.e_modulus, c.g_modulus, c.poisson, c.thickness, omega, c.mu)
+
+
+def _wave_forcing(motor, drive):
+    """Modal forcing Θ̃V of the drive's fundamental split into forward/backward waves (a± = (Z_c ± iZ_s)/2)."""
+    forcing = motor.stator.theta @ drive.phasors()
+    forward = 0.5 * (forcing[0] + 1j * forcing[1])
+    backward = 0.5 * (forcing[0] - 1j * forcing[1])
+    return forward, backward
+
+
+def ideal_problem(motor, drive, load_torque=0.0, n_radial=7, n_steps=250, surface=None):
+    """The :class:`~.ideal_solver.IdealProblem` of ``drive`` and a load, and the wave direction (±1).
+
+    Direction +1 means the drive excites the forward wave (toward +θ), which turns the rotor toward -θ.
+    A backward wave is solved as its mirror image (θ → -θ) and mapped back.
+
+    Raises
+    ------
+    ValueError
+        When the drive is not an ideal traveling wave (unequal amplitudes, phase other than ±π/2, split
+        modes or mode rotation): that needs the non-ideal solver.
+    """
+    lam_s, lam_r = motor.stator.lam, motor.rotor.lam
+    if not (np.isclose(lam_s[0], lam_s[1], rtol=1e-12) and np.isclose(lam_r[0], lam_r[1], rtol=1e-12)):
+        raise ValueError("split eigenvalues: the ideal solver needs degenerate mode pairs (ideal=True)")
+    forward, backward = _wave_forcing(motor, drive)
+    major, minor = (forward, backward) if abs(forward) >= abs(backward) else (backward, forward)
+    if abs(major) == 0.0:
+        raise ValueError("the drive produces no modal forcing (zero voltage)")
+    if abs(minor) > IDEAL_TOLERANCE * abs(major):
+        raise ValueError(f"the drive is not an ideal traveling wave (standing-wave ratio "
+                         f"{abs(minor) / abs(major):.3g}); use the non-ideal solver")
+    direction = 1 if abs(forward) >= abs(backward) else -1
+    omega = drive.omega
+    problem = ideal_solver.IdealProblem(
+        lam_s=complex(lam_s[0]), lam_r=complex(lam_r[0]), forcing=complex(major), omega=omega,
+        surface=contact_surface(motor, n_radial) if surface is None else surface,
+        interface=contact_interface(motor, omega), preload=motor.contact.preload,
+        load_torque=float(load_torque), n_steps=n_steps)
+    return problem, direction, major
+
+
+def operating_point(motor, drive, load_torque=0.0, warm=None, profiles=False, n_radial=7, n_steps=250):
+    """Solve the ideal-wave steady state (2.76 reduced by 5.17) and its performance.
+
+    Parameters
+    ----------
+    motor : motor.Motor
+        Built with ``ideal=True``.
+    drive : drive.Drive
+        Equal amplitudes, phase_b = ±π/2.
+    load_torque : float
+        Torque opposing the motion [N m].
+    warm : OperatingPoint, optional
+        A neighbouring solution to start from (same motor); default: the uncoupled response (cold start).
+    profiles : bool
+        Attach the Figure 5.5 contact profiles.
+
+    Returns
+    -------
+    OperatingPoint
+    """
+    problem, direction, major = ideal_problem(motor, drive, load_torque, n_radial, n_steps)
+    y0 = None
+    if warm is not None and warm.solution is not None:
+        y0 = ideal_solver.state_vector(warm.solution)
+    sol = ideal_solver.solve(problem, y0)
+    if not sol.converged and y0 is not None:
+        cold = ideal_solver.solve(problem)
+        sol = cold if cold.converged else sol
+    if profiles:
+        sol = ideal_solver.solve_with_profiles(problem, sol)
+    return _performance(motor, drive, problem, direction, major, sol)
+
+
+def _performance(motor, drive, problem, direction, major, sol):
+    """Map an ideal solution back to physical phasors and compute metrics (2.67)-(2.75), (5.40)."""
+    omega = drive.omega
+    # Undo the phase normalisation: the solver's forcing |P| e^{iψ} is the drive's `major` forcing.
+    rotation = np.exp(1j * (np.angle(major) - sol.forcing_phase))
+    wave = np.array([1.0, -1j * direction])  # forward (1, -i); backward (1, +i)
+    stator = sol.amplitude * rotation * wave
+    rotor = sol.rotor * rotation * wave
+    speed = -direction * sol.speed  # the forward wave turns the rotor toward -θ
+    voltage = drive.phasors()
+    s, r = motor.stator, motor.rotor
+    faces = 2 if motor.two_sided else 1
+    resp = sol.response
+    p_em = performance.electromechanical_power(omega, voltage, s.theta, stator)
+    p_diel = performance.dielectric_power(omega, voltage, s.cp)
+    losses = performance.Losses(
+        dielectric=p_diel,
+        piezoelectric=p_em - performance.coupling_work(omega, voltage, s.theta, stator),
+        stator=performance.vibration_power(omega, s.lam, stator),
+        rotor=faces * performance.vibration_power(omega, r.lam, rotor),
+        polymer_normal=resp.loss_normal, polymer_shear=resp.loss_shear, friction=resp.loss_friction,
+        numerical=problem.damping * sol.speed**2,
+    )
+    p_in = p_em + p_diel
+    p_out = -problem.load_torque * sol.speed if sol.converged else 0.0  # sol.speed < 0
+    rm = problem.surface.mean_radius
+    w_s_mean = float(np.interp(rm, problem.surface.r, problem.surface.w_s))
+    w_r_mean = float(np.interp(rm, problem.surface.r, problem.surface.w_r))
+    sensor = None
+    if s.theta_sensor is not None:
+        sensor = complex(performance.sensor_voltage(s.theta_sensor, s.c_sensor, stator))
+    return OperatingPoint(
+        converged=sol.converged, message=sol.message, speed=speed if sol.converged else 0.0,
+        load_torque=problem.load_torque, input_power=p_in, output_power=p_out,
+        efficiency=p_out / p_in if p_in > 0 else 0.0, losses=losses, stator_modal=stator, rotor_modal=rotor,
+        stator_amplitude=abs(w_s_mean * sol.amplitude), rotor_amplitude=abs(w_r_mean * sol.rotor),
+        rotor_height=sol.height, contact_fraction=resp.contact_fraction, stick_fraction=resp.stick_fraction,
+        currents=performance.currents(omega, voltage, s.theta, s.cp, stator)[0], sensor_voltage=sensor,
+        profiles=resp.profiles, iterations=sol.iterations, residual=sol.residual, solution=sol,
+    )
+
+
+def torque_curve(motor, drive, torques, profiles=False):
+    """Speed-torque curve by continuation in torque (each point warm-started from the previous).
+
+    Parameters
+    ----------
+    torques : array_like
+        Increasing load torques [N m], starting at or near 0.
+
+    Returns
+    -------
+    list of OperatingPoint
+        One per torque until the first load with no steady state (stall); that last, unconverged point
+        is included so callers can see where and why the curve ended.
+    """
+    points = []
+    warm = None
+    for tau in torques:
+        op = operating_point(motor, drive, tau, warm=warm, profiles=profiles)
+        points.append(op)
+        if not op.converged:
+            break
+        warm = op
+    return points
+
+
+def stall_torque(motor, drive, upper=None, rel_tol=1e-3, curve=None):
+    """Largest load torque with a steady state of positive speed (bisection after continuation) [N m].
+
+    Parameters
+    ----------
+    upper : float, optional
+        Bracket upper bound [N m]; default 1.5 × the friction-limited torque μ f r of (3.11).
+    curve : list of OperatingPoint, optional
+        A curve from :func:`torque_curve` to take the bracket from.
+    """
+    problem, _, _ = ideal_problem(motor, drive)
+    if upper is None:
+        upper = 1.5 * problem.friction_torque
+    if curve is None:
+        curve = torque_curve(motor, drive, np.linspace(0.0, upper, 16))
+    good = [op for op in curve if op.converged]
+    if not good:
+        return 0.0
+    low, warm = good[-1].load_torque, good[-1]
+    high = curve[-1].load_torque if not curve[-1].converged else upper
+    while high - low > rel_tol * max(high, 1e-9):
+        mid = 0.5 * (low + high)
+        op = operating_point(motor, drive, mid, warm=warm)
+        if op.converged:
+            low, warm = mid, op
+        else:
+            high = mid
+    return low
+
