@@ -1,0 +1,40 @@
+import os
+
+from setuptools import setup
+
+package_name = "twm_driver_emu"
+
+
+def python_packages(root):
+    """Every directory under ``root`` that holds Python modules, ``__init__.py`` or not.
+
+    ``find_packages`` would silently drop a sub-package that lacks ``__init__.py`` from a non-editable
+    (colcon) install; this keeps the installed tree equal to the source tree.
+    """
+    found = []
+    for path, dirs, files in os.walk(root):
+        dirs[:] = sorted(d for d in dirs if d != "__pycache__" and not d.startswith("."))
+        if any(f.endswith(".py") for f in files):
+            found.append(path.replace(os.sep, "."))
+    return found
+
+
+setup(
+    name=package_name,
+    version="0.1.0",
+    packages=python_packages(package_name),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
+        ("share/" + package_name, ["package.xml"]),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="twm-emu team",
+    maintainer_email="twm-emu@example.invalid",
+    description="Emulated Shinsei-style drive electronics for the USR60 model: driver logic and (later) its rclpy node.",
+    license="TBD",
+    extras_require={"test": ["pytest"]},
+    entry_points={
+        "console_scripts": [],
+    },
+)

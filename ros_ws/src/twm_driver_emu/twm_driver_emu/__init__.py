@@ -1,0 +1,1 @@
+"""twm-emu drive-electronics emulation: the driver logic and, later, its rclpy node."""
