@@ -1,0 +1,77 @@
+"""The `twm` command line: help for every subcommand, `twm demo` placeholder, errors on bad input."""
+
+import argparse
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from twm_tools import cli
+
+
+def run_twm(*args):
+    """Run the installed `twm` console script as a user would."""
+    exe = shutil.which("twm", path=os.path.dirname(sys.executable)) or shutil.which("twm")
+    assert exe, "the twm console script is not installed next to this Python nor on PATH"
+    return subprocess.run([exe, *args], capture_output=True, text=True, timeout=60)
+
+
+def test_console_script_help_lists_demo():
+    r = run_twm("--help")
+    assert r.returncode == 0, r.stderr
+    assert "usage: twm" in r.stdout
+    assert "demo" in r.stdout
+
+
+def test_every_subcommand_has_help(capsys):
+    modules = cli.command_modules()
+    assert modules, "no subcommand modules found in twm_tools/commands"
+    for module in modules:
+        name = module.__name__.rsplit(".", 1)[1]
+        with pytest.raises(SystemExit) as exc:
+            cli.main([name, "--help"])
+        assert exc.value.code == 0
+        assert f"usage: twm {name}" in capsys.readouterr().out
+
+
+def test_each_command_module_registers_one_subcommand_named_after_it():
+    for module in cli.command_modules():
+        name = module.__name__.rsplit(".", 1)[1]
+        parser = argparse.ArgumentParser()
+        sub = parser.add_subparsers(dest="command")
+        module.register(sub)
+        assert list(sub.choices) == [name]
+        assert callable(parser.parse_args([name]).func)
+
+
+def test_demo_prints_the_plan_and_exits_2():
+    r = run_twm("demo")
+    assert r.returncode == 2
+    out = r.stdout
+    for needle in ("USR60", "Shinsei", "headless", "runs/", ".rrd", "PNG"):
+        assert needle in out, f"{needle!r} missing from the demo plan:\n{out}"
+    assert "not implemented yet" in r.stderr
+
+
+def test_demo_writes_nothing(tmp_path):
+    exe = shutil.which("twm", path=os.path.dirname(sys.executable)) or shutil.which("twm")
+    subprocess.run([exe, "demo"], cwd=tmp_path, capture_output=True, timeout=60)
+    assert list(pathlib.Path(tmp_path).iterdir()) == []
+
+
+@pytest.mark.parametrize("argv", [["no-such-command"], [], ["demo", "--no-such-option"]])
+def test_bad_input_is_an_error_with_a_message(argv, capsys):
+    with pytest.raises(SystemExit) as exc:
+        cli.main(argv)
+    assert exc.value.code != 0
+    err = capsys.readouterr().err
+    assert "usage: twm" in err and "error:" in err
+
+
+def test_unknown_command_via_console_script():
+    r = run_twm("frobnicate")
+    assert r.returncode != 0
+    assert "invalid choice: 'frobnicate'" in r.stderr

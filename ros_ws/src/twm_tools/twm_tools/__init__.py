@@ -1,0 +1,1 @@
+"""twm-emu tools: recorder, replay, Rerun conversion, scenarios and the `twm` CLI."""

@@ -1,0 +1,43 @@
+"""The ``twm`` command line.
+
+Each subcommand lives in its own module ``twm_tools/commands/<name>.py`` exposing
+``register(subparsers)``, which adds one sub-parser and sets its ``func`` default to a callable
+``func(args) -> int`` (the exit status). Modules are discovered automatically: adding a subcommand
+means adding one module, nothing here.
+"""
+
+import argparse
+import importlib
+import pkgutil
+import sys
+
+from twm_tools import commands
+
+
+def command_modules():
+    """The subcommand modules, sorted by name (modules whose name starts with ``_`` are helpers)."""
+    names = sorted(m.name for m in pkgutil.iter_modules(commands.__path__) if not m.name.startswith("_"))
+    return [importlib.import_module(f"{commands.__name__}.{name}") for name in names]
+
+
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="twm",
+        description="twm-emu: emulated Shinsei USR60 traveling-wave ultrasonic motor and its drive electronics.",
+    )
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
+    subparsers.required = True
+    for module in command_modules():
+        module.register(subparsers)
+    return parser
+
+
+def main(argv=None):
+    """Entry point of the ``twm`` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)  # exits with status 2 and a message on bad input
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

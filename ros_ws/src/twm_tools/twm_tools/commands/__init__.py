@@ -1,0 +1,1 @@
+"""Subcommands of ``twm``: one module per subcommand, each exposing ``register(subparsers)``."""
