@@ -6,19 +6,20 @@ import pytest
 from twm_model.physics.contact import Interface, Kinematics, march, simpson_weights
 
 
+def _kinematics(time_fn, n_steps, omega, overlap=(0, 0.0), rate=(0, 0.0), delta=(0, 0.0), delta_rate=(0, 0.0)):
+    """One point, one unknown (x = 1): each quantity is coefficient × time_fn[index]."""
+    fn = np.array([[overlap[0]], [rate[0]], [delta[0]], [delta_rate[0]]])
+    coef = np.array([overlap[1], rate[1], delta[1], delta_rate[1]], float).reshape(4, 1, 1)
+    phase = 2 * np.pi * np.arange(n_steps, 2 * n_steps) / n_steps
+    proj = np.vstack([np.ones(n_steps), np.exp(-1j * phase)]) / n_steps
+    return Kinematics(time_fn, fn, coef, proj, 2 * np.pi / (omega * n_steps))
+
+
 def _single_point(overlap, delta, n_steps, omega):
-    """Kinematics of one point: constant overlap [m], δ = delta·cos(ωt) [m], one DOF scaling both."""
-    n_total = 2 * n_steps
-    phase = 2 * np.pi * np.arange(n_total) / n_steps
-    time_fn = np.vstack([np.ones(n_total), np.cos(phase), -omega * np.sin(phase)])
-    ov = np.zeros((1, 3, 1))
-    ov[0, 0, 0] = overlap
-    delta_c = np.zeros((1, 3, 1))
-    delta_c[0, 1, 0] = delta
-    drate = np.zeros((1, 3, 1))
-    drate[0, 2, 0] = delta
-    proj = np.vstack([np.ones(n_steps), np.exp(-1j * phase[n_steps:])]) / n_steps
-    return Kinematics(time_fn, ov, np.zeros_like(ov), delta_c, drate, proj, 2 * np.pi / (omega * n_steps))
+    """Constant overlap [m] and δ = delta·cos(ωt) [m]."""
+    phase = 2 * np.pi * np.arange(2 * n_steps) / n_steps
+    time_fn = np.vstack([np.ones(2 * n_steps), np.cos(phase), -omega * np.sin(phase)])
+    return _kinematics(time_fn, n_steps, omega, overlap=(0, overlap), delta=(1, delta), delta_rate=(2, delta))
 
 
 @pytest.mark.parametrize("amplitude_ratio", [1.5, 3.0, 10.0])
@@ -53,15 +54,9 @@ def test_no_slip_below_friction_limit():
 def test_no_tension():
     """The normal pressure is never negative and vanishes out of contact (2.42)-(2.43)."""
     omega, n_steps = 2 * np.pi * 40e3, 500
-    n_total = 2 * n_steps
-    phase = 2 * np.pi * np.arange(n_total) / n_steps
-    time_fn = np.vstack([np.cos(phase), np.sin(phase), np.ones(n_total)])
-    ov = np.zeros((1, 3, 1))
-    ov[0, :, 0] = [1e-7, 0.0, -5e-8]  # Δw = 1e-7 cos φ - 5e-8
-    rate = np.zeros((1, 3, 1))
-    rate[0, 1, 0] = -omega * 1e-7
-    proj = np.ones((1, n_steps)) / n_steps
-    kin = Kinematics(time_fn, ov, rate, np.zeros_like(ov), np.zeros_like(ov), proj, 2 * np.pi / omega / n_steps)
+    phase = 2 * np.pi * np.arange(2 * n_steps) / n_steps
+    time_fn = np.vstack([np.cos(phase) - 0.5, -omega * np.sin(phase)])
+    kin = _kinematics(time_fn, n_steps, omega, overlap=(0, 1e-7), rate=(1, 1e-7))  # Δw = 1e-7 cos φ - 5e-8
     pts = march(kin, np.array([1.0]), Interface(k_n=6e12, c_n=2.4e6, k_t=1.5e12, c_t=7e5, mu=0.14))
     overlap = 1e-7 * np.cos(phase[n_steps:]) - 5e-8
     assert np.all(pts.f_w >= 0.0)

@@ -62,41 +62,31 @@ class Interface:
 
 
 @jit
-def _march(time_fn, proj, c_ov, c_rate, c_delta, c_delta_rate, x, k_n, c_n, k_t, c_t, mu, dt,
+def _march(time_fn, fn, coef, x, proj, k_n, c_n, k_t, c_t, mu, dt, jacobian,
            g_w, g_v, dg_w, dg_v, loss_normal, loss_slip, contact, stick_frac, f_w_last, f_v_last, v_c_last,
            stick_last):
-    n_points, n_fn, n_dof = c_ov.shape
+    # fn[q, m]: time function of unknown m in quantity q; coef[q, j, m]: its coefficient at point j.
+    # Quantities q: 0 overlap Δw, 1 its rate, 2 tangential δ, 3 its rate.
+    n_points = coef.shape[1]
+    n_dof = coef.shape[2]
     n_steps = time_fn.shape[1]
     n_proj, n_last = proj.shape
     first_last = n_steps - n_last
     relax = 1.0 / (c_t + k_t * dt)
-    a_ov = np.empty(n_fn)
-    a_rate = np.empty(n_fn)
-    a_delta = np.empty(n_fn)
-    a_drate = np.empty(n_fn)
-    d_ov = np.empty(n_dof)
-    d_ov_prev = np.empty(n_dof)
-    d_rate = np.empty(n_dof)
-    d_delta = np.empty(n_dof)
-    d_fw = np.empty(n_dof)
-    d_fv = np.empty(n_dof)
-    d_slip = np.empty(n_dof)
-    d_vc = np.empty(n_dof)
+    n_d = n_dof if jacobian else 0
+    d_ov = np.zeros(n_dof)
+    d_ov_prev = np.zeros(n_dof)
+    d_rate = np.zeros(n_dof)
+    d_delta = np.zeros(n_dof)
+    d_fw = np.zeros(n_dof)
+    d_fv = np.zeros(n_dof)
+    d_slip = np.zeros(n_dof)
+    d_vc = np.zeros(n_dof)
     for j in range(n_points):
-        for f in range(n_fn):
-            a_ov[f] = 0.0
-            a_rate[f] = 0.0
-            a_delta[f] = 0.0
-            a_drate[f] = 0.0
-            for m in range(n_dof):
-                a_ov[f] += c_ov[j, f, m] * x[m]
-                a_rate[f] += c_rate[j, f, m] * x[m]
-                a_delta[f] += c_delta[j, f, m] * x[m]
-                a_drate[f] += c_delta_rate[j, f, m] * x[m]
         for p in range(n_proj):
             g_w[j, p] = 0.0
             g_v[j, p] = 0.0
-            for m in range(n_dof):
+            for m in range(n_d):
                 dg_w[j, p, m] = 0.0
                 dg_v[j, p, m] = 0.0
         loss_normal[j] = 0.0
@@ -111,28 +101,22 @@ def _march(time_fn, proj, c_ov, c_rate, c_delta, c_delta_rate, x, k_n, c_n, k_t,
             rate = 0.0
             delta = 0.0
             drate = 0.0
-            for f in range(n_fn):
-                t = time_fn[f, k]
-                ov += a_ov[f] * t
-                rate += a_rate[f] * t
-                delta += a_delta[f] * t
-                drate += a_drate[f] * t
             for m in range(n_dof):
-                s_ov = 0.0
-                s_rate = 0.0
-                s_delta = 0.0
-                for f in range(n_fn):
-                    t = time_fn[f, k]
-                    s_ov += c_ov[j, f, m] * t
-                    s_rate += c_rate[j, f, m] * t
-                    s_delta += c_delta[j, f, m] * t
-                d_ov[m] = s_ov
-                d_rate[m] = s_rate
-                d_delta[m] = s_delta
+                a = coef[0, j, m] * time_fn[fn[0, m], k]
+                b = coef[1, j, m] * time_fn[fn[1, m], k]
+                c = coef[2, j, m] * time_fn[fn[2, m], k]
+                ov += a * x[m]
+                rate += b * x[m]
+                delta += c * x[m]
+                drate += coef[3, j, m] * time_fn[fn[3, m], k] * x[m]
+                if jacobian:
+                    d_ov[m] = a
+                    d_rate[m] = b
+                    d_delta[m] = c
             if k == 0:
                 ov_prev = ov
                 slip = delta  # start unstressed: v_c = 0
-                for m in range(n_dof):
+                for m in range(n_d):
                     d_ov_prev[m] = d_ov[m]
                     d_slip[m] = d_delta[m]
                     d_vc[m] = 0.0
@@ -146,16 +130,16 @@ def _march(time_fn, proj, c_ov, c_rate, c_delta, c_delta_rate, x, k_n, c_n, k_t,
                     gap = ov - ov_prev
                     weight = ov / gap
                     f_w = weight * trial_n
-                    for m in range(n_dof):
+                    for m in range(n_d):
                         d_weight = (-ov_prev * d_ov[m] + ov * d_ov_prev[m]) / (gap * gap)
                         d_fw[m] = weight * (k_n * d_ov[m] + c_n * d_rate[m]) + trial_n * d_weight
                 else:
                     weight = 1.0
                     f_w = trial_n
-                    for m in range(n_dof):
+                    for m in range(n_d):
                         d_fw[m] = k_n * d_ov[m] + c_n * d_rate[m]
             else:
-                for m in range(n_dof):
+                for m in range(n_d):
                     d_fw[m] = 0.0
             limit = mu * f_w
 
@@ -166,7 +150,7 @@ def _march(time_fn, proj, c_ov, c_rate, c_delta, c_delta_rate, x, k_n, c_n, k_t,
             if sticking:
                 f_v = trial_f
                 vc = trial_vc
-                for m in range(n_dof):
+                for m in range(n_d):
                     d_trial = d_delta[m] - d_slip[m]
                     d_fv[m] = (k_t + c_t / dt) * d_trial - (c_t / dt) * d_vc[m]
                     d_vc[m] = d_trial
@@ -174,11 +158,11 @@ def _march(time_fn, proj, c_ov, c_rate, c_delta, c_delta_rate, x, k_n, c_n, k_t,
                 sign = 1.0 if trial_f > 0.0 else -1.0
                 f_v = sign * limit
                 vc = (c_t * vc_prev + dt * f_v) * relax
-                for m in range(n_dof):
+                for m in range(n_d):
                     d_fv[m] = sign * mu * d_fw[m]
                     d_vc[m] = (c_t * d_vc[m] + dt * d_fv[m]) * relax
             slip = delta - vc
-            for m in range(n_dof):
+            for m in range(n_d):
                 d_slip[m] = d_delta[m] - d_vc[m]
                 d_ov_prev[m] = d_ov[m]
             vc_prev = vc
@@ -190,7 +174,7 @@ def _march(time_fn, proj, c_ov, c_rate, c_delta, c_delta_rate, x, k_n, c_n, k_t,
                     c = proj[p, i]
                     g_w[j, p] += c * f_w
                     g_v[j, p] += c * f_v
-                    for m in range(n_dof):
+                    for m in range(n_d):
                         dg_w[j, p, m] += c * d_fw[m]
                         dg_v[j, p, m] += c * d_fv[m]
                 loss_normal[j] += rate * f_w
@@ -212,18 +196,20 @@ def _march(time_fn, proj, c_ov, c_rate, c_delta, c_delta_rate, x, k_n, c_n, k_t,
 class Kinematics:
     """Contact-point kinematics linear in the solver unknowns x.
 
-    Each quantity q of point j at step k is q_jk = Σ_f Σ_m coef[j, f, m] x_m time_fn[f, k]: a few shared
-    time functions (harmonics, 1, t) with per-point coefficients. This covers every wave the model uses,
-    since modal displacements, rotor height and rotor angle α_r = Ω t all enter the kinematics linearly.
+    Every kinematic quantity of point j at step k is q_jk = Σ_m coef[q, j, m] x_m time_fn[fn[q, m], k]:
+    each unknown enters each quantity through one shared time function (cos nωt, sin nωt, 1 or t). That
+    covers every wave the model uses, since modal displacements, rotor height and rotor angle α_r = Ω t
+    all enter the kinematics linearly, and makes the derivatives O(1) per unknown.
 
     Attributes
     ----------
     time_fn : ndarray, shape (n_fn, n_steps)
         Time functions on the march grid (two periods).
-    overlap, overlap_rate : ndarray, shape (n_points, n_fn, n_dof)
-        Coefficients of Δw = w_s - (w_r + h_r) (2.42) [m] and its rate [m/s].
-    delta, delta_rate : ndarray, shape (n_points, n_fn, n_dof)
-        Coefficients of the relative tangential displacement v_s - (v_r + α_r r) (2.45) [m] and its rate.
+    fn : ndarray of int, shape (4, n_dof)
+        Time function of each unknown in the four quantities: overlap Δw = w_s - (w_r + h_r) (2.42) [m],
+        its rate [m/s], the relative tangential displacement δ = v_s - (v_r + α_r r) (2.45) [m], its rate.
+    coef : ndarray, shape (4, n_points, n_dof)
+        Coefficients of each unknown in those quantities at each point.
     projection : ndarray, shape (n_proj, n_last), complex
         Weights turning last-period samples into Fourier coefficients (including 1/n_last).
     dt : float
@@ -231,10 +217,8 @@ class Kinematics:
     """
 
     time_fn: np.ndarray
-    overlap: np.ndarray
-    overlap_rate: np.ndarray
-    delta: np.ndarray
-    delta_rate: np.ndarray
+    fn: np.ndarray
+    coef: np.ndarray
     projection: np.ndarray
     dt: float
 
@@ -246,9 +230,9 @@ class PointResponse:
     Attributes
     ----------
     g_w, g_v : ndarray, shape (n_points, n_proj), complex
-        Fourier coefficients of the normal pressure f_w and traction f_v [Pa].
-    dg_w, dg_v : ndarray, shape (n_points, n_proj, n_dof), complex
-        Their derivatives with respect to the unknowns.
+        Projections (Fourier coefficients) of the normal pressure f_w and traction f_v [Pa].
+    dg_w, dg_v : ndarray, shape (n_points, n_proj, n_dof), complex, or None
+        Their derivatives with respect to the unknowns (None without ``jacobian``).
     normal_power, slip_power : ndarray, shape (n_points,)
         <Δẇ f_w> and <(v̇_s - v̇_r - Ω r) f_v> per unit area [W/m^2].
     contact, stick : ndarray, shape (n_points,)
@@ -271,7 +255,7 @@ class PointResponse:
     sticking: np.ndarray
 
 
-def march(kin, x, interface):
+def march(kin, x, interface, jacobian=True):
     """Viscoelastic contact (2.42)-(2.43) and hysteretic friction (2.44)-(2.55) at every point.
 
     Each point starts unstressed and is marched over the whole grid (two periods): the arbitrary start
@@ -288,23 +272,28 @@ def march(kin, x, interface):
     x : ndarray, shape (n_dof,)
         Solver unknowns.
     interface : Interface
+    jacobian : bool
+        Carry the derivatives (forward mode) through the march.
 
     Returns
     -------
     PointResponse
     """
-    n_points, _, n_dof = kin.overlap.shape
+    _, n_points, n_dof = kin.coef.shape
     n_proj, n_last = kin.projection.shape
+    n_d = n_dof if jacobian else 0
     g_w = np.empty((n_points, n_proj), complex)
     g_v = np.empty_like(g_w)
-    dg_w = np.empty((n_points, n_proj, n_dof), complex)
+    dg_w = np.empty((n_points, n_proj, n_d), complex)
     dg_v = np.empty_like(dg_w)
     per_point = [np.empty(n_points) for _ in range(4)]
     last = [np.empty((n_points, n_last)) for _ in range(3)]
     sticking = np.empty((n_points, n_last), np.bool_)
-    _march(kin.time_fn, kin.projection, kin.overlap, kin.overlap_rate, kin.delta, kin.delta_rate,
-           np.asarray(x, float), interface.k_n, interface.c_n, interface.k_t, interface.c_t, interface.mu,
-           kin.dt, g_w, g_v, dg_w, dg_v, *per_point, *last, sticking)
+    _march(kin.time_fn, kin.fn, kin.coef, np.asarray(x, float), kin.projection, interface.k_n, interface.c_n,
+           interface.k_t, interface.c_t, interface.mu, kin.dt, jacobian, g_w, g_v, dg_w, dg_v, *per_point,
+           *last, sticking)
+    if not jacobian:
+        dg_w = dg_v = None
     return PointResponse(g_w, g_v, dg_w, dg_v, *per_point, *last, sticking)
 
 

@@ -136,18 +136,22 @@ def kinematics(surface, omega, n_steps=250):
     phase = -np.pi + TWO_PI * np.arange(n_total) / n_steps
     time_fn = np.vstack([np.cos(phase), np.sin(phase), np.ones(n_total), dt * np.arange(n_total)])
     cos, sin, one, time = range(4)
-    amp, p, q, height, speed = range(N_DOF)
-    shape = (surface.r.size, 4, N_DOF)
-    ov, rate, delta, drate = (np.zeros(shape) for _ in range(4))
     ws, wr, vs, vr = surface.w_s, surface.w_r, surface.vt_s, surface.vt_r
-    ov[:, cos, amp], ov[:, cos, p], ov[:, sin, q], ov[:, one, height] = ws, -wr, wr, -1.0
-    rate[:, sin, amp], rate[:, sin, p], rate[:, cos, q] = -omega * ws, omega * wr, omega * wr
-    delta[:, sin, amp], delta[:, sin, p], delta[:, cos, q], delta[:, time, speed] = -vs, vr, vr, -surface.r
-    drate[:, cos, amp], drate[:, cos, p], drate[:, sin, q] = -omega * vs, omega * vr, -omega * vr
-    drate[:, one, speed] = -surface.r
+    zero = np.zeros_like(ws)
+    # Unknowns:          A                p               q               h_r        Ω
+    fn = np.array([[cos, cos, sin, one, one],      # Δw
+                   [sin, sin, cos, one, one],      # Δẇ
+                   [sin, sin, cos, one, time],     # δ
+                   [cos, cos, sin, one, one]])     # δ̇
+    coef = np.array([
+        [ws, -wr, wr, zero - 1.0, zero],
+        [-omega * ws, omega * wr, omega * wr, zero, zero],
+        [-vs, vr, vr, zero, -surface.r],
+        [-omega * vs, omega * vr, -omega * vr, zero, -surface.r],
+    ]).transpose(0, 2, 1)
     last = phase[n_steps:]
     projection = np.vstack([np.ones(n_steps), np.exp(-1j * last)]) / n_steps
-    return Kinematics(time_fn, ov, rate, delta, drate, projection, dt)
+    return Kinematics(time_fn, fn, np.ascontiguousarray(coef), projection, dt)
 
 
 def evaluate(x, kin, surface, interface, omega, profiles=False):
