@@ -1,0 +1,44 @@
+# twm-emu: `make demo` and `make test` are the whole set-up on a fresh machine (both run `make setup` first).
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+
+VENV := .venv
+PY := $(VENV)/bin/python
+# Run venv tools with no ROS environment leaking in from the calling shell (a sourced ROS setup.bash or
+# another venv's ROS bootstrap would mix two ROS installations).
+VENV_ENV := env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE -u LD_LIBRARY_PATH -u PYTHONPATH -u AMENT_PREFIX_PATH \
+	-u CMAKE_PREFIX_PATH -u COLCON_PREFIX_PATH
+# Extra pytest arguments, e.g. make test PYTEST_ARGS='-k smoke -x'
+PYTEST_ARGS ?=
+
+.PHONY: help setup test lint pytest demo lock clean
+
+help:
+	@echo "make demo    run the main job (not implemented yet: prints what it will do and fails)"
+	@echo "make test    set up if needed, then ruff and the whole pytest suite"
+	@echo "make setup   create .venv and install everything, pinned (idempotent, fast when up to date)"
+	@echo "make lint    ruff only"
+	@echo "make lock    re-resolve requirements/requirements.in into requirements/requirements.lock"
+	@echo "make clean   remove .venv (and with it the twm_msgs build)"
+
+setup:
+	@bash scripts/setup.sh
+
+lint: setup
+	$(VENV_ENV) $(VENV)/bin/ruff check .
+
+pytest: setup
+	$(VENV_ENV) TWM_FORBID_SKIPS=1 $(PY) -m pytest $(PYTEST_ARGS)
+
+test: setup
+	$(VENV_ENV) $(VENV)/bin/ruff check .
+	$(VENV_ENV) TWM_FORBID_SKIPS=1 $(PY) -m pytest $(PYTEST_ARGS)
+
+demo: setup
+	$(VENV_ENV) $(VENV)/bin/twm demo
+
+lock:
+	bash scripts/lock.sh
+
+clean:
+	rm -rf $(VENV)
