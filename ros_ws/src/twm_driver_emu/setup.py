@@ -31,7 +31,7 @@ setup(
     zip_safe=True,
     maintainer="twm-emu team",
     maintainer_email="twm-emu@example.invalid",
-    description="Emulated Shinsei-style drive electronics for the USR60 model: driver logic and (later) its rclpy node.",
+    description="Emulated Shinsei-style drive electronics for the USR60: driver logic and (later) its rclpy node.",
     license="TBD",
     extras_require={"test": ["pytest"]},
     entry_points={

@@ -12,11 +12,23 @@ import pytest
 from twm_tools import cli
 
 
-def run_twm(*args):
+def twm_executable():
+    """The installed `twm` script: next to this Python (venv), where `ros2 run` looks (colcon), or on PATH."""
+    from ament_index_python.packages import get_package_prefix
+
+    candidates = [
+        shutil.which("twm", path=os.path.dirname(sys.executable)),
+        shutil.which("twm", path=os.path.join(get_package_prefix("twm_tools"), "lib", "twm_tools")),
+        shutil.which("twm"),
+    ]
+    exe = next((c for c in candidates if c), None)
+    assert exe, "the twm console script is installed neither next to this Python, nor in lib/twm_tools, nor on PATH"
+    return exe
+
+
+def run_twm(*args, **kwargs):
     """Run the installed `twm` console script as a user would."""
-    exe = shutil.which("twm", path=os.path.dirname(sys.executable)) or shutil.which("twm")
-    assert exe, "the twm console script is not installed next to this Python nor on PATH"
-    return subprocess.run([exe, *args], capture_output=True, text=True, timeout=60)
+    return subprocess.run([twm_executable(), *args], capture_output=True, text=True, timeout=60, **kwargs)
 
 
 def test_console_script_help_lists_demo():
@@ -57,8 +69,7 @@ def test_demo_prints_the_plan_and_exits_2():
 
 
 def test_demo_writes_nothing(tmp_path):
-    exe = shutil.which("twm", path=os.path.dirname(sys.executable)) or shutil.which("twm")
-    subprocess.run([exe, "demo"], cwd=tmp_path, capture_output=True, timeout=60)
+    run_twm("demo", cwd=tmp_path)
     assert list(pathlib.Path(tmp_path).iterdir()) == []
 
 

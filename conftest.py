@@ -1,0 +1,108 @@
+"""Test-run isolation for the whole suite (every package's test/ and tests/).
+
+Before any test module is imported (so before rclpy is initialised anywhere) this sets, for this pytest
+process and every process it spawns:
+
+* ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``: DDS discovery stays on loopback;
+* ``ROS_DOMAIN_ID``: a domain of this run alone, 1..100, chosen from the PID and held with an exclusive
+  ``flock`` on ``<tmp>/twm-emu-ros-domain-<id>.lock`` for the life of the run, so concurrent runs on one
+  machine never share one (set ``TWM_TEST_ROS_DOMAIN_ID`` to force a domain);
+* ``ROS_LOG_DIR``, ``HOME``, ``XDG_CONFIG_HOME``, ``XDG_CACHE_HOME``, ``MPLCONFIGDIR``: a per-run temporary
+  directory, so ROS logs, Rerun's analytics config and matplotlib caches never touch the user's home.
+
+The temporary directory is removed after a passing run and kept (its path printed) after a failing one.
+With ``TWM_FORBID_SKIPS=1`` (set by ``make test``) a run that skipped any test fails.
+"""
+
+import errno
+import fcntl
+import os
+import shutil
+import tempfile
+
+DOMAIN_MIN, DOMAIN_MAX = 1, 100  # 0 is everybody's default; <= 101 keeps DDS ports valid on Linux
+LOCK_DIR = tempfile.gettempdir()
+
+_state = {}
+
+
+def domain_lock_path(domain_id):
+    return os.path.join(LOCK_DIR, f"twm-emu-ros-domain-{domain_id}.lock")
+
+
+def acquire_domain(start):
+    """Lock the first free domain id at or after ``start`` (wrapping); return (id, open lock file)."""
+    span = DOMAIN_MAX - DOMAIN_MIN + 1
+    for k in range(span):
+        domain_id = DOMAIN_MIN + (start - DOMAIN_MIN + k) % span
+        fh = open(domain_lock_path(domain_id), "a")  # held open for the whole run
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            fh.close()
+            if exc.errno in (errno.EAGAIN, errno.EACCES):
+                continue
+            raise
+        return domain_id, fh
+    raise RuntimeError(f"all ROS domain ids {DOMAIN_MIN}..{DOMAIN_MAX} are held by other test runs")
+
+
+def pytest_configure(config):
+    if "tmp" in _state:  # pytester or a re-entrant configure: keep the first run's settings
+        return
+    forced = os.environ.get("TWM_TEST_ROS_DOMAIN_ID")
+    if forced:
+        domain_id, lock = int(forced), None
+    else:
+        domain_id, lock = acquire_domain(DOMAIN_MIN + os.getpid() % (DOMAIN_MAX - DOMAIN_MIN + 1))
+    tmp = tempfile.mkdtemp(prefix=f"twm-test-{os.getpid()}-")
+    home = os.path.join(tmp, "home")
+    for sub in ("ros_log", "home/.config", "home/.cache", "home/.config/matplotlib"):
+        os.makedirs(os.path.join(tmp, sub), exist_ok=True)
+    os.environ.update(
+        {
+            "ROS_AUTOMATIC_DISCOVERY_RANGE": "LOCALHOST",
+            "ROS_DOMAIN_ID": str(domain_id),
+            "ROS_LOG_DIR": os.path.join(tmp, "ros_log"),
+            "HOME": home,
+            "XDG_CONFIG_HOME": os.path.join(home, ".config"),
+            "XDG_CACHE_HOME": os.path.join(home, ".cache"),
+            "MPLCONFIGDIR": os.path.join(home, ".config", "matplotlib"),
+            "MPLBACKEND": "Agg",
+        }
+    )
+    os.environ.pop("ROS_STATIC_PEERS", None)
+    os.environ.pop("ROS_LOCALHOST_ONLY", None)  # ignored by Kilted, but keep the log free of its warning
+    _state.update(tmp=tmp, lock=lock, domain_id=domain_id)
+
+
+def pytest_report_header(config):
+    return (
+        f"twm-emu test isolation: ROS_DOMAIN_ID={_state.get('domain_id')} "
+        f"ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST tmp={_state.get('tmp')}"
+    )
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if os.environ.get("TWM_FORBID_SKIPS") == "1":
+        reporter = session.config.pluginmanager.get_plugin("terminalreporter")
+        skipped = reporter.stats.get("skipped", []) if reporter else []
+        if skipped and session.exitstatus == 0:
+            reporter.write_line(
+                f"ERROR: {len(skipped)} test(s) skipped; `make test` runs every check (TWM_FORBID_SKIPS=1)",
+                red=True,
+            )
+            session.exitstatus = 1
+    _state["failed"] = session.exitstatus != 0
+
+
+def pytest_unconfigure(config):
+    tmp = _state.get("tmp")
+    if tmp and os.path.isdir(tmp):
+        if _state.get("failed"):
+            print(f"\ntwm-emu: ROS logs and test HOME kept in {tmp}")
+        else:
+            shutil.rmtree(tmp, ignore_errors=True)
+    lock = _state.pop("lock", None)
+    if lock is not None:
+        lock.close()
