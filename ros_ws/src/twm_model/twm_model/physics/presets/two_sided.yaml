@@ -1,0 +1,158 @@
+# Two-sided prototype (thesis 3.1.4): the symmetric stator of one_sided.yaml (same geometry, 18 active
+# sectors per ring, no sensor) pressed between two identical rotors; here the stator rotates (on the shaft)
+# and the rotors are stationary. The nonlinear model doubles the stator's modal contact force (5.11/5.12).
+# Units: SI, the unit is in every key; lip heights in inches as in the thesis. z = 0 is the stator's
+# mid-plane (symmetric stator) and the rotor's flange mid-plane; z points from the stator to the rotor.
+# `python -m twm_model.physics.fit_geometry` prints each constraint and the value this file achieves.
+schema: twm-motor-preset/1
+name: two_sided
+description: >-
+  Two-sided prototype: symmetric bimorph stator, all 18 sectors per ring active (no sensor), two identical
+  rotors of the 0.170-0.190 in array, 258 N preload.
+n_waves: 9
+two_sided: true
+reference_temperature_k: 303.15
+rayleigh_ritz:
+  n_out_of_plane: 30
+  n_in_plane: 10
+
+stator:
+  rr_inner_m: 0.0120             # clamp radius: outer step of the "multi-stepped" hub (judgement; the hub
+                                 # is at a common node of the B0,n modes, 3.1.3)
+  segments:
+    - name: hub                  # bolted at three points (one-sided) / press-fit on the shaft (two-sided)
+      r_in_m: 0.003175           # 1/4 in shaft (3.1.4)
+      r_out_m: 0.0120
+      layers:
+        - {material: phosphor_bronze_544, z_bottom_m: -0.0030, z_top_m: 0.0030}
+    - name: web                  # thinner step between hub and plate (judgement)
+      r_in_m: 0.0120
+      r_out_m: 0.0220
+      layers:
+        - {material: phosphor_bronze_544, z_bottom_m: -0.0010, z_top_m: 0.0010}
+    - name: plate_piezo          # plate thickness fitted to Table 5.4 f_R-R (28.935 kHz)
+      r_in_m: 0.0220             # piezo inner radius fitted to the Table 3.4 capacitances
+      r_out_m: 0.033592          # piezo outer radius = tooth inner radius - 20 mil gap (3.1.6)
+      layers:
+        - {material: phosphor_bronze_544, z_bottom_m: -0.00150, z_top_m: 0.00150}
+        - {material: pzt4, z_bottom_m: -0.00200, z_top_m: -0.00150, piezo_ring: lower}   # 0.5 mm (3.1.3)
+        - {material: pzt4, z_bottom_m: 0.00150, z_top_m: 0.00200, piezo_ring: upper}
+    - name: plate_teeth
+      r_in_m: 0.033592
+      r_out_m: 0.0381            # 3 in diameter (3.1.3)
+      layers:
+        - {material: phosphor_bronze_544, z_bottom_m: -0.00150, z_top_m: 0.00150}
+  teeth:
+    - count: 72                  # rectangular, "blocky" teeth at the outer radius, both faces (3.1.3, 5.3.1)
+      material: phosphor_bronze_544
+      z_base_m: 0.00150
+      z_tip_m: 0.00350           # height 2.0 mm (judgement)
+      r_base_in_m: 0.0341        # radial width 4.0 mm (judgement, ~1.27 x the USR60 tip width)
+      r_base_out_m: 0.0381
+      r_tip_in_m: 0.0341
+      r_tip_out_m: 0.0381
+      slit_width_m: 0.0008       # judgement (~25 % of the 3.2 mm pitch)
+    - count: 72
+      material: phosphor_bronze_544
+      z_base_m: -0.00150
+      z_tip_m: -0.00350
+      r_base_in_m: 0.0341
+      r_base_out_m: 0.0381
+      r_tip_in_m: 0.0341
+      r_tip_out_m: 0.0381
+      slit_width_m: 0.0008
+  piezo_rings:
+    # both rings bonded with the segmented electrode facing out (3.1.6)
+    - {name: lower, poling: 1, electrode_face: bottom}
+    - {name: upper, poling: -1, electrode_face: top}
+  electrodes:
+    layout: bimorph              # 18 half-wave sectors per ring, rings offset by half a sector (3.1.3)
+    lower_ring: lower
+    upper_ring: upper
+    # no sensor electrode: all eighteen sectors on either side are actuated (3.1.4)
+    etch_line_width_m: 0.0010    # 3.1.6
+  modal:
+    f_ideal_hz: 29366.0          # Table 5.4 (29.398/29.569 kHz at 20 C, -0.4 %)
+    delta_f_hz: 170.0            # Table 5.4
+    mode_rotation_wavelengths: 0.0625   # lambda/16 (Table 3.5)
+    temp_coeff_per_k: -5.0e-4    # steeper than the USR60's -0.4 %/10 K: the piezo-heavy symmetric stator is
+                                 # "more temperature dependent" (3.2.1, Fig. 3.22, no number legible); placeholder
+    f_rr_thesis_hz: 28935.0      # Table 5.4 Rayleigh-Ritz: fitting target (+-3 %)
+    source: "Table 5.4; rotation Table 3.5"
+
+rotor:
+  # "the Shinsei rotor was loosely scaled up" (3.1.5): outer lip, thin flange, thick inner hub (3.1.3);
+  # identical to the one-sided rotors "except for a slightly larger inner diameter and a minor ridge on the
+  # inner hub" (3.1.4): hub inner radius fitted to Table 5.4 f_R-R(0.170) = 50.255 kHz.
+  temp_coeff_per_k: -3.0e-4
+  lip_segment: lip
+  polymer:
+    thickness_m: 1.778e-4        # 7 mil (3.1.6)
+    r_in_m: 0.0350
+    r_out_m: 0.0378
+  segments:
+    - name: hub
+      r_in_m: 0.0050
+      r_out_m: 0.0115
+      layers:
+        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0050}
+    - name: inner_flange
+      r_in_m: 0.0115
+      r_out_m: 0.0215
+      layers:
+        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0006}
+    - name: ridge
+      r_in_m: 0.0215
+      r_out_m: 0.0240
+      layers:
+        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0025}
+    - name: outer_flange
+      r_in_m: 0.0240
+      r_out_m: 0.0350
+      layers:
+        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0006}
+    - name: lip
+      r_in_m: 0.0350
+      r_out_m: 0.0378
+      material: aluminium_6061
+      z_bottom_m: -0.0013
+
+rotors:
+  # f_ideal: Table 5.4 / Table 3.3 FEM x 0.997 (5.3.2)
+  "0.170":
+    lip_height_in: 0.170
+    polymer_material: ekonol_ptfe_20pct
+    friction_coefficient: 0.14
+    f_fem_hz: 44115.0
+    f_rr_thesis_hz: 50255.0      # Table 5.4: fitting target
+    f_ideal_hz: 43983.0
+    delta_f_hz: 0.0
+    source: "Table 5.4"
+  "0.180":
+    lip_height_in: 0.180
+    polymer_material: ekonol_ptfe_20pct
+    friction_coefficient: 0.14
+    f_fem_hz: 46057.0
+    f_ideal_hz: 45918.8
+    delta_f_hz: 0.0
+    source: "Table 3.3 x 0.997"
+  "0.190":
+    lip_height_in: 0.190
+    polymer_material: ekonol_ptfe_20pct
+    friction_coefficient: 0.14
+    f_fem_hz: null               # NOT in the thesis (Table 3.3 stops at 0.180 in)
+    f_ideal_hz: 47855.0          # EXTRAPOLATED: linear in lip height through Table 3.3's 0.170/0.180 values
+                                 # (46.057 + 1.942 = 47.999 kHz) x 0.997; flagged, lower confidence
+    delta_f_hz: 0.0
+    notes: "f_ideal extrapolated (no FEM value in the thesis)"
+    source: "extrapolation of Table 3.3 x 0.997"
+default_rotor: "0.170"
+
+contact:
+  preload_n: 258.0               # 58 lb (3.1.3)
+  r_in_m: 0.0350                 # overlap of tooth tips and polymer ring
+  r_out_m: 0.0378
+  polymer_temperature_offset_k: 10.0
+
+drive:
+  band_hz: [29000.0, 34000.0]    # judgement: just below resonance to ~15 % above
