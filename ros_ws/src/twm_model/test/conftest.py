@@ -17,8 +17,9 @@ def make_motor(two_sided=False, q_p=120.0):
     theta0 = 2.0 * (1 - 1j / q_p)  # modal coupling [N/V kg^-1/2]
     stator = SimpleNamespace(
         lam=np.array([lam_s, lam_s]),
-        # array A drives mode c, array B mode s with opposite sign: V_B = i V_A gives a forward wave.
-        theta=theta0 * np.array([[1.0, 0.0], [0.0, -1.0]]),
+        # array A drives mode c, array B mode s: V_B = i V_A (phase_b = +π/2) gives the backward wave
+        # Z ∝ (1, +i), which turns the rotor toward +θ (positive speed), as DESIGN.md requires.
+        theta=theta0 * np.eye(2),
         cp=np.array([9e-9 * (1 - 0.021j)] * 2),
         theta_sensor=0.1 * theta0 * np.array([1.0, 0.3]),
         c_sensor=1e-9 * (1 - 0.021j),

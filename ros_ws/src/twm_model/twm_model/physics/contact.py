@@ -62,14 +62,14 @@ class Interface:
 
 
 @jit
-def _march(time_fn, fn, coef, x, proj, k_n, c_n, k_t, c_t, mu, dt, jacobian,
+def _march(values, time_fn, fn, coef, proj, k_n, c_n, k_t, c_t, mu, dt, jacobian,
            g_w, g_v, dg_w, dg_v, loss_normal, loss_slip, contact, stick_frac, f_w_last, f_v_last, v_c_last,
            stick_last):
-    # fn[q, m]: time function of unknown m in quantity q; coef[q, j, m]: its coefficient at point j.
-    # Quantities q: 0 overlap Δw, 1 its rate, 2 tangential δ, 3 its rate.
+    # values[q, j, k]: quantity q of point j at step k (0 overlap Δw, 1 its rate, 2 tangential δ, 3 its
+    # rate); their derivatives are coef[q, j, m] * time_fn[fn[q, m], k] (one time function per unknown).
     n_points = coef.shape[1]
     n_dof = coef.shape[2]
-    n_steps = time_fn.shape[1]
+    n_steps = values.shape[2]
     n_proj, n_last = proj.shape
     first_last = n_steps - n_last
     relax = 1.0 / (c_t + k_t * dt)
@@ -97,22 +97,14 @@ def _march(time_fn, fn, coef, x, proj, k_n, c_n, k_t, c_t, mu, dt, jacobian,
         slip = 0.0
         vc_prev = 0.0
         for k in range(n_steps):
-            ov = 0.0
-            rate = 0.0
-            delta = 0.0
-            drate = 0.0
-            for m in range(n_dof):
-                a = coef[0, j, m] * time_fn[fn[0, m], k]
-                b = coef[1, j, m] * time_fn[fn[1, m], k]
-                c = coef[2, j, m] * time_fn[fn[2, m], k]
-                ov += a * x[m]
-                rate += b * x[m]
-                delta += c * x[m]
-                drate += coef[3, j, m] * time_fn[fn[3, m], k] * x[m]
-                if jacobian:
-                    d_ov[m] = a
-                    d_rate[m] = b
-                    d_delta[m] = c
+            ov = values[0, j, k]
+            rate = values[1, j, k]
+            delta = values[2, j, k]
+            drate = values[3, j, k]
+            for m in range(n_d):
+                d_ov[m] = coef[0, j, m] * time_fn[fn[0, m], k]
+                d_rate[m] = coef[1, j, m] * time_fn[fn[1, m], k]
+                d_delta[m] = coef[2, j, m] * time_fn[fn[2, m], k]
             if k == 0:
                 ov_prev = ov
                 slip = delta  # start unstressed: v_c = 0
@@ -222,6 +214,16 @@ class Kinematics:
     projection: np.ndarray
     dt: float
 
+    def values(self, x):
+        """The four quantities at every point and step for unknowns ``x``, shape (4, n_points, n_steps)."""
+        n_fn = self.time_fn.shape[0]
+        out = np.empty((4, self.coef.shape[1], self.time_fn.shape[1]))
+        for q in range(4):
+            per_fn = np.zeros((self.coef.shape[1], n_fn))
+            np.add.at(per_fn.T, self.fn[q], (self.coef[q] * x).T)
+            np.matmul(per_fn, self.time_fn, out=out[q])
+        return out
+
 
 @dataclass(frozen=True)
 class PointResponse:
@@ -289,7 +291,7 @@ def march(kin, x, interface, jacobian=True):
     per_point = [np.empty(n_points) for _ in range(4)]
     last = [np.empty((n_points, n_last)) for _ in range(3)]
     sticking = np.empty((n_points, n_last), np.bool_)
-    _march(kin.time_fn, kin.fn, kin.coef, np.asarray(x, float), kin.projection, interface.k_n, interface.c_n,
+    _march(kin.values(x), kin.time_fn, kin.fn, kin.coef, kin.projection, interface.k_n, interface.c_n,
            interface.k_t, interface.c_t, interface.mu, kin.dt, jacobian, g_w, g_v, dg_w, dg_v, *per_point,
            *last, sticking)
     if not jacobian:

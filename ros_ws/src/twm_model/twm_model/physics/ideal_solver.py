@@ -77,22 +77,37 @@ class IdealProblem:
     @property
     def friction_torque(self):
         """Torque if the whole preload slid at the mean contact radius, μ f r [N m] (3.11)."""
-        s = self.surface
-        return s.faces * self.interface.mu * self.preload * s.mean_radius
+        return friction_torque(self.surface, self.interface.mu, self.preload)
 
     @property
     def surface_speed(self):
         """Rotor speed matching the free wave's crest velocity at the mean radius [rad/s] (negative)."""
-        s = self.surface
-        vt = np.interp(s.mean_radius, s.r, s.vt_s)
-        return -self.omega * vt * self.free_amplitude / s.mean_radius
+        return crest_speed(self.surface, self.omega, self.free_amplitude)
 
     @property
     def damping(self):
         """γ_ω [N m s/rad]."""
         if self.gamma is not None:
             return self.gamma
-        return GAMMA_FRACTION * self.friction_torque / max(abs(self.surface_speed), 1e-12)
+        return default_damping(self.surface, self.interface.mu, self.preload, self.omega, self.free_amplitude)
+
+
+def friction_torque(surface, mu, preload):
+    """Torque if the whole preload slid at the mean contact radius, μ f r, all faces [N m] (3.11)."""
+    return surface.faces * mu * preload * surface.mean_radius
+
+
+def crest_speed(surface, omega, amplitude):
+    """Rotor speed matching the crest velocity of a forward wave of modal amplitude ``amplitude`` at the
+    mean contact radius [rad/s]; negative, since the forward wave turns the rotor toward -θ."""
+    vt = np.interp(surface.mean_radius, surface.r, surface.vt_s)
+    return -omega * vt * amplitude / surface.mean_radius
+
+
+def default_damping(surface, mu, preload, omega, amplitude):
+    """γ_ω making γ_ω Ω at the free wave's crest speed GAMMA_FRACTION of μ f r [N m s/rad]."""
+    speed = abs(crest_speed(surface, omega, amplitude))
+    return GAMMA_FRACTION * friction_torque(surface, mu, preload) / max(speed, 1e-12)
 
 
 @dataclass(frozen=True)
@@ -256,7 +271,7 @@ def solve(problem, y0=None, tol=1e-9, max_iter=40):
         y, res, jac, resp, norm = accepted
         history.append(norm)
     norm = float(np.max(np.abs(res / r_scale)))
-    converged = norm < tol and y[5] < 0.0
+    converged = norm < tol and (problem.load_torque <= 0.0 or y[5] < 0.0)
     if norm < tol and not converged:
         message = "rotor driven backward: load exceeds the contact's capacity"
     return IdealSolution(amplitude=float(y[0]), forcing_phase=float(y[1]), rotor=complex(y[2], y[3]),

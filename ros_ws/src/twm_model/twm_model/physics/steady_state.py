@@ -56,6 +56,14 @@ class OperatingPoint:
     iterations : int
     residual : float
         Scaled residual max-norm of the final iterate.
+    solution : object
+        The solver's state (for warm starts).
+    orders : tuple of int
+        Harmonic orders of the modal states (1 only for the ideal solver).
+    stator_harmonics, rotor_harmonics : ndarray, shape (n_orders, 2), complex, or None
+        Modal coefficients of every order (non-ideal solver).
+    standing_wave_ratio : float
+        |a₋| / |a₊| of the stator's fundamental (0 for a pure traveling wave) [-].
     """
 
     converged: bool
@@ -79,6 +87,10 @@ class OperatingPoint:
     iterations: int
     residual: float
     solution: object = None
+    orders: tuple = (1,)
+    stator_harmonics: np.ndarray = None
+    rotor_harmonics: np.ndarray = None
+    standing_wave_ratio: float = 0.0
 
     @property
     def balance_error(self):
@@ -107,8 +119,10 @@ def _wave_forcing(motor, drive):
     return forward, backward
 
 
-def ideal_problem(motor, drive, load_torque=0.0, n_radial=7, n_steps=250, surface=None):
+def ideal_problem(motor, drive, load_torque=0.0, n_radial=7, n_steps=250, surface=None, eigenvalues=None):
     """The :class:`~.ideal_solver.IdealProblem` of ``drive`` and a load, and the wave direction (±1).
+
+    ``eigenvalues`` = (λ_s, λ_r), each shape (2,), overrides the motor's (used by the non-ideal path).
 
     Direction +1 means the drive excites the forward wave (toward +θ), which turns the rotor toward -θ.
     A backward wave is solved as its mirror image (θ → -θ) and mapped back.
@@ -119,7 +133,7 @@ def ideal_problem(motor, drive, load_torque=0.0, n_radial=7, n_steps=250, surfac
         When the drive is not an ideal traveling wave (unequal amplitudes, phase other than ±π/2, split
         modes or mode rotation): that needs the non-ideal solver.
     """
-    lam_s, lam_r = motor.stator.lam, motor.rotor.lam
+    lam_s, lam_r = (motor.stator.lam, motor.rotor.lam) if eigenvalues is None else eigenvalues
     if not (np.isclose(lam_s[0], lam_s[1], rtol=1e-12) and np.isclose(lam_r[0], lam_r[1], rtol=1e-12)):
         raise ValueError("split eigenvalues: the ideal solver needs degenerate mode pairs (ideal=True)")
     forward, backward = _wave_forcing(motor, drive)
@@ -139,7 +153,8 @@ def ideal_problem(motor, drive, load_torque=0.0, n_radial=7, n_steps=250, surfac
     return problem, direction, major
 
 
-def operating_point(motor, drive, load_torque=0.0, warm=None, profiles=False, n_radial=7, n_steps=250):
+def operating_point(motor, drive, load_torque=0.0, warm=None, profiles=False, n_radial=7, n_steps=250,
+                    eigenvalues=None):
     """Solve the ideal-wave steady state (2.76 reduced by 5.17) and its performance.
 
     Parameters
@@ -154,12 +169,15 @@ def operating_point(motor, drive, load_torque=0.0, warm=None, profiles=False, n_
         A neighbouring solution to start from (same motor); default: the uncoupled response (cold start).
     profiles : bool
         Attach the Figure 5.5 contact profiles.
+    eigenvalues : tuple of ndarray, optional
+        (λ_s, λ_r) overriding the motor's.
 
     Returns
     -------
     OperatingPoint
     """
-    problem, direction, major = ideal_problem(motor, drive, load_torque, n_radial, n_steps)
+    problem, direction, major = ideal_problem(motor, drive, load_torque, n_radial, n_steps,
+                                              eigenvalues=eigenvalues)
     y0 = None
     if warm is not None and warm.solution is not None:
         y0 = ideal_solver.state_vector(warm.solution)
@@ -180,9 +198,9 @@ def _performance(motor, drive, problem, direction, major, sol):
     wave = np.array([1.0, -1j * direction])  # forward (1, -i); backward (1, +i)
     stator = sol.amplitude * rotation * wave
     rotor = sol.rotor * rotation * wave
-    speed = -direction * sol.speed  # the forward wave turns the rotor toward -θ
+    speed = direction * sol.speed  # solved as a forward wave, which turns the rotor toward -θ
     voltage = drive.phasors()
-    s, r = motor.stator, motor.rotor
+    s = motor.stator
     faces = 2 if motor.two_sided else 1
     resp = sol.response
     p_em = performance.electromechanical_power(omega, voltage, s.theta, stator)
@@ -190,8 +208,8 @@ def _performance(motor, drive, problem, direction, major, sol):
     losses = performance.Losses(
         dielectric=p_diel,
         piezoelectric=p_em - performance.coupling_work(omega, voltage, s.theta, stator),
-        stator=performance.vibration_power(omega, s.lam, stator),
-        rotor=faces * performance.vibration_power(omega, r.lam, rotor),
+        stator=performance.vibration_power(omega, problem.lam_s, stator),
+        rotor=faces * performance.vibration_power(omega, problem.lam_r, rotor),
         polymer_normal=resp.loss_normal, polymer_shear=resp.loss_shear, friction=resp.loss_friction,
         numerical=problem.damping * sol.speed**2,
     )

@@ -1,0 +1,217 @@
+"""Steady states under non-ideal waves: phase and amplitude control, split modes, voltage harmonics.
+
+User-facing side of the multi-harmonic model (thesis 2.2.5, 5.1.1, 5.1.3, 5.5.1). A cold point is reached
+along a continuation path that the thesis's solver lacked: the ideal solution of the same motor with
+degenerate modes and a symmetric drive, then a homotopy that splits the eigenvalues and moves the drive to
+its target (amplitudes, phase) on the fundamental alone, then the higher harmonics added at once.
+"""
+
+import numpy as np
+
+from . import ideal_solver, nonideal_solver, performance, steady_state
+from .drive import Drive
+from .nonideal_wave import WaveGrid
+from .steady_state import OperatingPoint
+
+#: Odd orders 1, 3, 5; 50 points per wavelength; 250 steps per period (the thesis's choices, 5.1.3).
+DEFAULT_GRID = WaveGrid()
+
+
+def drive_direction(drive):
+    """Direction of motion the drive intends: sign of sin(phase_b), +1 at 0 or π."""
+    return -1 if np.sin(drive.phase_b) < 0 else 1
+
+
+def problem(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, eigenvalues=None, n_radial=7, surface=None,
+            direction=None):
+    """The :class:`~.nonideal_solver.NonIdealProblem` of a drive and a load.
+
+    ``eigenvalues`` = (λ_s, λ_r) overrides the motor's (continuation); ``direction`` overrides
+    :func:`drive_direction` (the load opposes it).
+    """
+    lam_s, lam_r = (motor.stator.lam, motor.rotor.lam) if eigenvalues is None else eigenvalues
+    forcing = np.array([motor.stator.theta @ drive.phasors(n) for n in grid.orders])
+    surface = steady_state.contact_surface(motor, n_radial) if surface is None else surface
+    omega = drive.omega
+    free = np.abs(forcing[0]).max() / abs(np.mean(lam_s) - omega**2)
+    gamma = ideal_solver.default_damping(surface, motor.contact.mu, motor.contact.preload, omega, free)
+    return nonideal_solver.NonIdealProblem(
+        lam_s=np.asarray(lam_s, complex), lam_r=np.asarray(lam_r, complex), forcing=forcing, omega=omega,
+        surface=surface, interface=steady_state.contact_interface(motor, omega), preload=motor.contact.preload,
+        load_torque=float(load_torque), direction=drive_direction(drive) if direction is None else direction,
+        grid=grid, gamma=gamma)
+
+
+def from_ideal(op, orders):
+    """Non-ideal unknowns from an ideal :class:`~.steady_state.OperatingPoint` (higher orders zero)."""
+    x = nonideal_solver.pack(op.stator_modal, op.rotor_modal, op.rotor_height, op.speed)
+    return nonideal_solver.reorder(x, (1,), orders)
+
+
+def _scales(prob, x):
+    amp = max(float(np.abs(x[:8]).max()), 1e-15)
+    return nonideal_solver.scales(prob, amp, max(abs(x[-1]), 1e-3))
+
+
+def _blend_drive(ideal, target, s):
+    """Drive at homotopy parameter s ∈ [0, 1] between the symmetric start and the target."""
+    dphi = np.angle(np.exp(1j * (target.phase_b - ideal.phase_b)))
+    return Drive(ideal.amplitude_a + s * (target.amplitude_a - ideal.amplitude_a),
+                 ideal.amplitude_b + s * (target.amplitude_b - ideal.amplitude_b), target.frequency,
+                 ideal.phase_b + s * dphi, tuple(h for h in target.harmonics) if s == 1.0 else ())
+
+
+def solve_path(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, n_radial=7, max_halvings=8):
+    """Cold solve by continuation from the ideal solution (see module docstring).
+
+    Returns
+    -------
+    solution : nonideal_solver.NonIdealSolution
+    prob : nonideal_solver.NonIdealProblem
+        The problem at the target.
+    path : list of float
+        Homotopy parameters visited (for reporting).
+    """
+    direction = drive_direction(drive)
+    lam_s, lam_r = np.asarray(motor.stator.lam), np.asarray(motor.rotor.lam)
+    mean_s, mean_r = np.full(2, lam_s.mean()), np.full(2, lam_r.mean())
+    amplitude = 0.5 * (drive.amplitude_a + drive.amplitude_b)
+    start_drive = Drive.symmetric(amplitude, drive.frequency, direction)
+    surface = steady_state.contact_surface(motor, n_radial)
+    ideal = steady_state.operating_point(motor, start_drive, load_torque, n_radial=n_radial,
+                                         eigenvalues=(mean_s, mean_r))
+    if not ideal.converged:
+        raise RuntimeError(f"no ideal-wave solution to start from: {ideal.message}")
+    fundamental = WaveGrid((1,), grid.n_theta, grid.n_steps)
+    x = from_ideal(ideal, (1,))
+    jac = None
+    s, ds, path = 0.0, 1.0, [0.0]
+    while s < 1.0:
+        s_try = min(1.0, s + ds)
+        prob = problem(motor, _blend_drive(start_drive, drive, s_try) if s_try < 1.0 else
+                       Drive(drive.amplitude_a, drive.amplitude_b, drive.frequency, drive.phase_b),
+                       load_torque, fundamental, eigenvalues=(mean_s + s_try * (lam_s - mean_s),
+                                                              mean_r + s_try * (lam_r - mean_r)),
+                       surface=surface, direction=direction)
+        x_scale, r_scale = _scales(prob, x)
+        sol = nonideal_solver.solve(prob, x, x_scale, r_scale, jacobian=jac)
+        if sol.converged:
+            s, x, jac = s_try, sol.x, sol.jacobian
+            path.append(s)
+            ds = min(2.0 * ds, 1.0)
+        else:
+            ds *= 0.5
+            jac = None
+            if ds < 0.5**max_halvings:
+                return sol, prob, path
+    if grid.orders == (1,):
+        return sol, prob, path
+    prob = problem(motor, drive, load_torque, grid, surface=surface, direction=direction)
+    x = nonideal_solver.reorder(x, (1,), grid.orders)
+    x_scale, r_scale = _scales(prob, x)
+    sol = nonideal_solver.solve(prob, x, x_scale, r_scale)
+    return sol, prob, path
+
+
+def operating_point(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, warm=None, n_radial=7):
+    """Solve the multi-harmonic steady state of ``motor`` (built with ``ideal=False``) and its performance.
+
+    Parameters
+    ----------
+    motor : motor.Motor
+    drive : drive.Drive
+        Any amplitudes and phase; optional odd voltage harmonics (orders not in ``grid`` are ignored).
+    load_torque : float
+        Torque opposing the intended direction (sign of sin(phase_b)) [N m].
+    grid : nonideal_wave.WaveGrid
+        Orders (default 1, 3, 5), points per wavelength, steps per period.
+    warm : OperatingPoint, optional
+        A neighbouring non-ideal solution (same motor and grid) to start from, Jacobian included;
+        default: :func:`solve_path` from the ideal solution.
+
+    Returns
+    -------
+    steady_state.OperatingPoint
+    """
+    if warm is not None and warm.solution is not None and tuple(warm.orders) == tuple(grid.orders):
+        prob = problem(motor, drive, load_torque, grid, n_radial=n_radial)
+        x_scale, r_scale = _scales(prob, warm.solution.x)
+        sol = nonideal_solver.solve(prob, warm.solution.x, x_scale, r_scale, jacobian=warm.solution.jacobian)
+        if not sol.converged:
+            sol, prob, _ = solve_path(motor, drive, load_torque, grid, n_radial)
+    else:
+        sol, prob, _ = solve_path(motor, drive, load_torque, grid, n_radial)
+    return point(motor, drive, prob, sol)
+
+
+def point(motor, drive, prob, sol):
+    """Performance (2.67)-(2.75), (5.40) of a multi-harmonic solution."""
+    orders = prob.grid.orders
+    n_o = len(orders)
+    omega = prob.omega
+    stator, rotor = sol.stator(n_o), sol.rotor(n_o)
+    voltage = np.array([drive.phasors(n) for n in orders])
+    s = motor.stator
+    faces = prob.surface.faces
+    resp = sol.response
+    p_em = performance.electromechanical_power(omega, voltage, s.theta, stator, orders)
+    p_diel = performance.dielectric_power(omega, voltage, s.cp, orders)
+    losses = performance.Losses(
+        dielectric=p_diel,
+        piezoelectric=p_em - performance.coupling_work(omega, voltage, s.theta, stator, orders),
+        stator=performance.vibration_power(omega, prob.lam_s, stator, orders),
+        rotor=faces * performance.vibration_power(omega, prob.lam_r, rotor, orders),
+        polymer_normal=resp.loss_normal, polymer_shear=resp.loss_shear, friction=resp.loss_friction,
+        numerical=prob.gamma * sol.speed**2)
+    p_in = p_em + p_diel
+    p_out = prob.direction * prob.load_torque * sol.speed if sol.converged else 0.0
+    sf = prob.surface
+    rm = sf.mean_radius
+    w_s = float(np.interp(rm, sf.r, sf.w_s))
+    w_r = float(np.interp(rm, sf.r, sf.w_r))
+    plus = 0.5 * (stator[0, 0] + 1j * stator[0, 1])
+    minus = 0.5 * (stator[0, 0] - 1j * stator[0, 1])
+    rotor_plus = 0.5 * (rotor[0, 0] + 1j * rotor[0, 1])
+    rotor_minus = 0.5 * (rotor[0, 0] - 1j * rotor[0, 1])
+    sensor = None
+    if s.theta_sensor is not None:
+        sensor = complex(performance.sensor_voltage(s.theta_sensor, s.c_sensor, stator[0]))
+    major = max(abs(plus), abs(minus))
+    return OperatingPoint(
+        converged=sol.converged, message=sol.message, speed=sol.speed if sol.converged else 0.0,
+        load_torque=prob.load_torque, input_power=p_in, output_power=p_out,
+        efficiency=p_out / p_in if p_in > 0 else 0.0, losses=losses, stator_modal=stator[0], rotor_modal=rotor[0],
+        stator_amplitude=abs(w_s) * (abs(plus) + abs(minus)),
+        rotor_amplitude=abs(w_r) * (abs(rotor_plus) + abs(rotor_minus)), rotor_height=sol.height,
+        contact_fraction=resp.contact_fraction, stick_fraction=resp.stick_fraction,
+        currents=performance.currents(omega, voltage, s.theta, s.cp, stator, orders)[0], sensor_voltage=sensor,
+        profiles=None, iterations=sol.iterations, residual=sol.residual, solution=sol, orders=tuple(orders),
+        stator_harmonics=stator, rotor_harmonics=rotor,
+        standing_wave_ratio=min(abs(plus), abs(minus)) / major if major > 0 else 0.0,
+    )
+
+
+def torque_curve(motor, drive, torques, grid=DEFAULT_GRID):
+    """Speed-torque curve by continuation in torque; ends at the first load without a steady state."""
+    points, warm = [], None
+    for tau in torques:
+        op = operating_point(motor, drive, tau, grid, warm=warm)
+        points.append(op)
+        if not op.converged:
+            break
+        warm = op
+    return points
+
+
+def phase_sweep(motor, amplitude, frequency, phases, load_torque=0.0, grid=DEFAULT_GRID):
+    """Steady states along a sweep of phase_b [rad] (continuation in phase), e.g. π/2 → 0 → -π/2.
+
+    The load opposes each drive's intended direction (:func:`drive_direction`).
+    """
+    points, warm = [], None
+    for phi in phases:
+        op = operating_point(motor, Drive(amplitude, amplitude, frequency, phi), load_torque, grid, warm=warm)
+        points.append(op)
+        warm = op if op.converged else None
+    return points
+
