@@ -10,6 +10,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from twm_model.physics.contact import Interface
+
 
 def make_motor(two_sided=False, q_p=120.0):
     lam_s = (2 * np.pi * 39.96e3) ** 2 * (1 + 1j / 900)
@@ -29,8 +31,11 @@ def make_motor(two_sided=False, q_p=120.0):
         lam=np.array([lam_r, lam_r]),
         surface=lambda r: (10.0 * np.ones_like(r), -9 * 0.002 / r * 10.0 * np.ones_like(r)),
     )
-    contact = SimpleNamespace(r_in=0.0265, r_out=0.0295, preload=160.0, mu=0.14, thickness=0.178e-3,
-                              e_modulus=0.7e9 + 0.07e9j, g_modulus=0.26e9 + 0.033e9j, poisson=0.346)
+    def springs(omega):
+        iface = Interface.from_polymer(0.7e9 + 0.07e9j, 0.26e9 + 0.033e9j, 0.346, 0.178e-3, omega, 0.14)
+        return iface.k_n, iface.c_n, iface.k_t, iface.c_t
+
+    contact = SimpleNamespace(r_in=0.0265, r_out=0.0295, preload=160.0, mu=0.14, springs=springs)
     return SimpleNamespace(n_waves=9, stator=stator, rotor=rotor, contact=contact, two_sided=two_sided)
 
 

@@ -107,8 +107,8 @@ def contact_surface(motor, n_radial=7):
 
 def contact_interface(motor, omega):
     """Polymer springs and dampers of the motor at drive angular frequency ``omega`` (2.8)."""
-    c = motor.contact
-    return Interface.from_polymer(c.e_modulus, c.g_modulus, c.poisson, c.thickness, omega, c.mu)
+    k_n, c_n, k_t, c_t = motor.contact.springs(omega)
+    return Interface(k_n=k_n, c_n=c_n, k_t=k_t, c_t=c_t, mu=motor.contact.mu)
 
 
 def _wave_forcing(motor, drive):
