@@ -77,7 +77,10 @@ class Teeth:
         h = self.z_tip - self.z_base
         # s-range where r_in(s) <= r <= r_out(s), s in [0, 1]; both bounds linear in s
         lo, hi = np.zeros_like(r), np.ones_like(r)
-        for r0, r1, inner in ((self.r_base_in, self.r_tip_in, True), (self.r_base_out, self.r_tip_out, False)):
+        for r0, r1, inner in (
+            (self.r_base_in, self.r_tip_in, True),
+            (self.r_base_out, self.r_tip_out, False),
+        ):
             dr = r1 - r0
             if abs(dr) < 1e-15:
                 ok = (r >= r0) if inner else (r <= r0)
@@ -152,7 +155,9 @@ class ElectrodeLayout:
         return any(s.connection == "sensor" for s in self.sectors)
 
 
-def shinsei_layout(n_waves: int, ring: str, sectors_per_array: int = 8, etch_width: float = 1e-3) -> ElectrodeLayout:
+def shinsei_layout(
+    n_waves: int, ring: str, sectors_per_array: int = 8, etch_width: float = 1e-3
+) -> ElectrodeLayout:
     """USR60 / mock Shinsei pattern (3.1.1): arrays A and B of ``sectors_per_array`` half-wave sectors
     (π/N) of alternating polarity, B offset from A by λ/4 modulo λ; the remaining wavelength is four
     quarter-wave slivers: the one between A and B is the sensor, three are unused.

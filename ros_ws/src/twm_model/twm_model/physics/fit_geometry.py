@@ -13,8 +13,8 @@ Fitted dimensions (all others are recorded judgements in the YAML files):
   thickness from the Table 5.4 f_R-R (alternating 1-D root solves to a joint solution).
 * Symmetric prototype stator (one- and two-sided): piezo-ring inner radius from the mean 18-sector
   capacitance of the four Table 3.4 rows, plate thickness from f_R-R = 28.935 kHz.
-* USR60 rotor family: flange thickness from f_R-R(0.125 in) = 59.402 kHz.
-* Prototype rotor family: flange thickness by least squares on log f over the four one-sided f_R-R rows;
+* USR60 rotor family: lip radial width from f_R-R(0.125 in) = 59.402 kHz.
+* Prototype rotor family: lip radial width by least squares on log f over the four one-sided f_R-R rows;
   two-sided rotor: hub inner radius (the thesis's "slightly larger inner diameter") from f_R-R(0.170).
 
 Capacitance: compared at the documented low-field limit (0 V_p, materials.Piezoceramic) with the model's
@@ -107,6 +107,15 @@ def set_rotor_flange(data, t_f):
     return data
 
 
+def set_rotor_lip_width(data, w):
+    """Rotor lip radial width w at fixed outer radius; flange, polymer ring and contact annulus follow."""
+    lip, fl = _seg(data, "rotor", "lip"), _seg(data, "rotor", "outer_flange")
+    lip["r_in_m"] = fl["r_out_m"] = data["rotor"]["polymer"]["r_in_m"] = lip["r_out_m"] - w
+    tip_in = max(t["r_tip_in_m"] for t in data["stator"]["teeth"])
+    data["contact"]["r_in_m"] = max(lip["r_in_m"], tip_in)
+    return data
+
+
 def set_rotor_hub_inner(data, r):
     _seg(data, "rotor", "hub")["r_in_m"] = r
     return data
@@ -146,8 +155,18 @@ def fit_shinsei(verbose=True):
     ring = _seg(data, "stator", "ring")
     r_p, h = ring["r_in_m"], ring["layers"][0]["z_top_m"] - ring["layers"][0]["z_bottom_m"]
     for _ in range(6):
-        r_p = brentq(lambda x: cap_nf(set_shinsei_ring(data, r_p=x, h=h), "mock")[0] - target_c, 0.014, 0.027, xtol=1e-6)
-        h = brentq(lambda x: stator_f_rr(set_shinsei_ring(data, r_p=r_p, h=x), "mock") - target_f, 1.0e-3, 5e-3, xtol=1e-7)
+        r_p = brentq(
+            lambda x: cap_nf(set_shinsei_ring(data, r_p=x, h=h), "mock")[0] - target_c,
+            0.014,
+            0.027,
+            xtol=1e-6,
+        )
+        h = brentq(
+            lambda x: stator_f_rr(set_shinsei_ring(data, r_p=r_p, h=x), "mock") - target_f,
+            1.0e-3,
+            5e-3,
+            xtol=1e-7,
+        )
     set_shinsei_ring(data, r_p, h)
     out = {"ring/piezo inner radius r_p [m]": r_p, "ring thickness h [m]": h}
     if verbose:
@@ -167,13 +186,23 @@ def fit_symmetric(verbose=True):
     r_pi, h = pp["r_in_m"], pp["layers"][0]["z_top_m"] - pp["layers"][0]["z_bottom_m"]
     for _ in range(6):
         r_pi = brentq(
-            lambda x: cap_nf(set_symmetric_plate(data, r_pi=x, h=h), "one")[0] - target_c17, 0.0125, 0.032, xtol=1e-6
+            lambda x: cap_nf(set_symmetric_plate(data, r_pi=x, h=h), "one")[0] - target_c17,
+            0.0125,
+            0.032,
+            xtol=1e-6,
         )
-        h = brentq(lambda x: stator_f_rr(set_symmetric_plate(data, r_pi=r_pi, h=x), "one") - target_f, 1e-3, 6e-3, xtol=1e-7)
+        h = brentq(
+            lambda x: stator_f_rr(set_symmetric_plate(data, r_pi=r_pi, h=x), "one") - target_f,
+            1e-3,
+            6e-3,
+            xtol=1e-7,
+        )
     out = {"piezo inner radius r_pi [m]": r_pi, "plate thickness h [m]": h}
     if verbose:
-        print(f"symmetric stator: target C(17 sectors) = {target_c17:.3f} nF (18: {target_c17 * 18 / 17:.3f}), "
-              f"f_R-R = {target_f:.1f} Hz")
+        print(
+            f"symmetric stator: target C(17 sectors) = {target_c17:.3f} nF (18: {target_c17 * 18 / 17:.3f}), "
+            f"f_R-R = {target_f:.1f} Hz"
+        )
         for k, v in out.items():
             print(f"  {k}: {v:.6f}")
     return out
@@ -181,11 +210,16 @@ def fit_symmetric(verbose=True):
 
 def fit_usr60_rotor(verbose=True):
     data = raw("usr60")
-    target = 59402.0
-    t = brentq(lambda x: rotor_f_rr(set_rotor_flange(data, x), "usr60", "0.125") - target, 0.3e-3, 3.0e-3, xtol=1e-7)
+    target = table_5_4()[("mock_shinsei", "rotor_0.125")]["f_rayleigh_ritz_khz"] * 1e3
+    w = brentq(
+        lambda x: rotor_f_rr(set_rotor_lip_width(data, x), "usr60", "0.125") - target,
+        1.2e-3,
+        2.6e-3,
+        xtol=1e-7,
+    )
     if verbose:
-        print(f"usr60 rotor: f_R-R(0.125) target {target:.0f} Hz -> flange thickness {t:.6f} m")
-    return {"flange thickness [m]": t}
+        print(f"usr60 rotor: f_R-R(0.125) target {target:.0f} Hz -> lip radial width {w:.6f} m")
+    return {"lip radial width [m]": w}
 
 
 def fit_prototype_rotors(verbose=True):
@@ -195,20 +229,24 @@ def fit_prototype_rotors(verbose=True):
     targets = np.array([t54[("one_sided", f"rotor_{k}")]["f_rayleigh_ritz_khz"] * 1e3 for k in keys])
 
     def cost(x):
-        set_rotor_flange(data, x)
+        set_rotor_lip_width(data, x)
         f = np.array([rotor_f_rr(data, "one", k) for k in keys])
         return float(np.sum(np.log(f / targets) ** 2))
 
-    res = minimize_scalar(cost, bounds=(0.3e-3, 3.5e-3), method="bounded", options={"xatol": 1e-7})
-    t_f = float(res.x)
+    res = minimize_scalar(cost, bounds=(1.5e-3, 3.5e-3), method="bounded", options={"xatol": 1e-7})
+    w = float(res.x)
     d2 = raw("two_sided")
-    set_rotor_flange(d2, t_f)
+    set_rotor_lip_width(d2, w)
     tgt2 = t54[("two_sided", "rotor_0.170")]["f_rayleigh_ritz_khz"] * 1e3
-    r_in = brentq(lambda x: rotor_f_rr(set_rotor_hub_inner(d2, x), "two", "0.170") - tgt2, 0.004, 0.0110, xtol=1e-7)
+    r_in = brentq(
+        lambda x: rotor_f_rr(set_rotor_hub_inner(d2, x), "two", "0.170") - tgt2, 0.004, 0.0110, xtol=1e-7
+    )
     if verbose:
-        print(f"prototype rotors: flange thickness {t_f:.6f} m (least squares over {keys}); "
-              f"two-sided hub inner radius {r_in:.6f} m (f_R-R(0.170) = {tgt2:.0f} Hz)")
-    return {"flange thickness [m]": t_f, "two-sided hub inner radius [m]": r_in}
+        print(
+            f"prototype rotors: lip radial width {w:.6f} m (least squares over {keys}); "
+            f"two-sided hub inner radius {r_in:.6f} m (f_R-R(0.170) = {tgt2:.0f} Hz)"
+        )
+    return {"lip radial width [m]": w, "two-sided hub inner radius [m]": r_in}
 
 
 # --------------------------------------------------------------------------------------------------
@@ -221,8 +259,10 @@ def report(out=sys.stdout) -> list[dict]:
     def row(preset, item, target, achieved, unit, note=""):
         err = 100.0 * (achieved / target - 1.0) if target else float("nan")
         rows.append({"preset": preset, "item": item, "target": target, "achieved": achieved, "err_pct": err})
-        print(f"  {item:<44s} thesis {target:10.3f} {unit:<4s} model {achieved:10.3f}  {err:+6.2f} %  {note}",
-              file=out)
+        print(
+            f"  {item:<44s} thesis {target:10.3f} {unit:<4s} model {achieved:10.3f}  {err:+6.2f} %  {note}",
+            file=out,
+        )
 
     t54 = table_5_4()
     fem = rotor_fem_khz()
@@ -232,14 +272,34 @@ def report(out=sys.stdout) -> list[dict]:
         m = build_motor(p)
         key = "stator"
         if (name, key) in t54:
-            row(name, "stator f_R-R (Table 5.4)", t54[(name, key)]["f_rayleigh_ritz_khz"], m.stator.f_rr / 1e3, "kHz")
+            row(
+                name,
+                "stator f_R-R (Table 5.4)",
+                t54[(name, key)]["f_rayleigh_ritz_khz"],
+                m.stator.f_rr / 1e3,
+                "kHz",
+            )
         else:
-            print(f"  stator f_R-R {m.stator.f_rr / 1e3:.3f} kHz (no thesis value; f_ideal "
-                  f"{p.stator_modal.f_ideal / 1e3:.3f} kHz)", file=out)
+            print(
+                f"  stator f_R-R {m.stator.f_rr / 1e3:.3f} kHz (no thesis value; f_ideal "
+                f"{p.stator_modal.f_ideal / 1e3:.3f} kHz)",
+                file=out,
+            )
         ca, cb, info = quasistatic_capacitance(p, drive_voltage=0.0, temperature=293.15)
-        tab = {"usr60": "usr60", "mock_shinsei": "mock_shinsei", "one_sided": "one_sided", "two_sided": "two_sided"}[name]
+        tab = {
+            "usr60": "usr60",
+            "mock_shinsei": "mock_shinsei",
+            "one_sided": "one_sided",
+            "two_sided": "two_sided",
+        }[name]
         for r, c in zip(_table_cap(tab), (ca, cb, ca, cb), strict=False):
-            row(name, f"C {r['stator']}/{r['array']} (Table 3.4, quasi-static)", r["capacitance_nf"], c.real * 1e9, "nF")
+            row(
+                name,
+                f"C {r['stator']}/{r['array']} (Table 3.4, quasi-static)",
+                r["capacitance_nf"],
+                c.real * 1e9,
+                "nF",
+            )
         # effective coupling of array A with mode c: k² = ΔC/C with ΔC = Θ̃²/λ (quasi-static modal share)
         m0 = build_motor(p, drive_voltage=0.0, temperature=293.15)
         dc = (m0.stator.theta[0, 0] ** 2 / m0.stator.lam_rr).real
@@ -247,7 +307,10 @@ def report(out=sys.stdout) -> list[dict]:
         kt = [r["k_eff_pct"] for r in _table_cap(tab) if r["k_eff_pct"]]
         if kt:
             row(name, "k_eff (Table 3.4, check only)", float(np.mean(kt)), k_eff, "%")
-        print(f"  stator mass {m.info['stator_mass_kg'] * 1e3:.1f} g (body incl. hub; motor total: see 3.1)", file=out)
+        print(
+            f"  stator mass {m.info['stator_mass_kg'] * 1e3:.1f} g (body incl. hub; motor total: see 3.1)",
+            file=out,
+        )
         prev = None
         for rk in p.rotor_keys:
             pr = p.with_rotor(rk)
@@ -263,13 +326,18 @@ def report(out=sys.stdout) -> list[dict]:
                 row(name, f"rotor {rk} f_R-R (Table 5.4)", rs.f_rr_thesis / 1e3, f, "kHz", trend)
             fem_s = f"{ffem:.3f}" if ffem else "none (extrapolated f_ideal)"
             ratio = f"{ffem / f:.3f}" if ffem else "-"
-            print(f"  rotor {rk:<6s} lip {lip} in: f_R-R {f:8.3f} kHz, FEM {fem_s} kHz, FEM/RR {ratio}, "
-                  f"f_ideal {rs.modal.f_ideal / 1e3:.3f} kHz, mass {mass:.1f} g {trend}", file=out)
+            print(
+                f"  rotor {rk:<6s} lip {lip} in: f_R-R {f:8.3f} kHz, FEM {fem_s} kHz, FEM/RR {ratio}, "
+                f"f_ideal {rs.modal.f_ideal / 1e3:.3f} kHz, mass {mass:.1f} g {trend}",
+                file=out,
+            )
     return rows
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m twm_model.physics.fit_geometry", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(
+        prog="python -m twm_model.physics.fit_geometry", description=__doc__.split("\n")[0]
+    )
     ap.add_argument("--fit", action="store_true", help="re-solve the fitted dimensions and print them")
     a = ap.parse_args(argv)
     if a.fit:
@@ -286,4 +354,12 @@ if __name__ == "__main__":  # pragma: no cover
     raise SystemExit(main())
 
 
-__all__ = ["fit_prototype_rotors", "fit_shinsei", "fit_symmetric", "fit_usr60_rotor", "main", "report", "yaml"]
+__all__ = [
+    "fit_prototype_rotors",
+    "fit_shinsei",
+    "fit_symmetric",
+    "fit_usr60_rotor",
+    "main",
+    "report",
+    "yaml",
+]

@@ -172,7 +172,12 @@ class Piezoceramic:
         """Complex constants (2.7) and the derived c^E, e, ε^S of (2.10)–(2.12)."""
         p = self.drive_table(drive_voltage)
         dt = temperature - self.t_ref
-        eps_t = p["eps_rel"] * EPS0 * (1.0 + self.deps_dT * dt) * (1.0 - 1j * (p["tan_delta"] + self.dtan_dT * dt))
+        eps_t = (
+            p["eps_rel"]
+            * EPS0
+            * (1.0 + self.deps_dT * dt)
+            * (1.0 - 1j * (p["tan_delta"] + self.dtan_dT * dt))
+        )
         inv_qp = 1.0 / p["q_p"] + self.dinvqp_dT * dt
         d31 = p["d31"] * (1.0 - 1j * inv_qp)
         inv_qm = 1.0 / self.q_m + self.dinvqm_dT * dt
@@ -295,7 +300,12 @@ class ViscoelasticPolymer:
         """
         E, G = self.moduli(omega, temperature)
         a = self.alpha
-        return (a * E.real / thickness, a * E.imag / (omega * thickness), G.real / thickness, G.imag / (omega * thickness))
+        return (
+            a * E.real / thickness,
+            a * E.imag / (omega * thickness),
+            G.real / thickness,
+            G.imag / (omega * thickness),
+        )
 
     def as_solid(self, omega: float | None = None, temperature: float | None = None) -> IsotropicSolid:
         """Equivalent lossy isotropic solid (E', Q = E'/E'') for the rotor's Rayleigh-Ritz matrices."""

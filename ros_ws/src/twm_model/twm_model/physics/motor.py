@@ -5,7 +5,8 @@ B0,N pair (2.56)–(2.61), updates the eigenvalues with (5.10), and returns a fr
 
 Sign conventions (DESIGN.md): mode c is w = W cos Nθ, u = U cos Nθ, v = V sin Nθ; mode s is the same shape
 rotated by +π/(2N) (w = W sin Nθ, v = −V cos Nθ). W is made positive at the middle of the contact annulus.
-Arrays: A couples to mode c, B to mode s; B's polarity is oriented so that V_B = i·V_A (B leading A by 90°)
+Arrays: A couples to mode c (polarity oriented so that Re Θ̃_cA > 0), B to mode s; B's polarity is oriented
+so that V_B = i·V_A (B leading A by 90°)
 forces (Θ̃ V) ∝ (1, −i), i.e. an ideal forward wave (Z_c = A, Z_s = −iA) travelling toward +θ.
 
 Units: modal coordinates z [m kg^½] (mass-normalised shapes [kg^−½]); λ [rad²/s²]; Θ̃ = V_sᵀΘ [N/V per
@@ -90,10 +91,15 @@ def _modes(section: CrossSection, n_waves: int, n_w: int, n_in: int, forced: int
     if forced is not None:
         idx = forced
     else:
-        # B0,N: the lowest mode whose out-of-plane amplitude at the contact surface is at least half the body's
+        # B0,N: the lowest mode whose out-of-plane amplitude at the contact surface is >= half the body's
         # maximum (the tooth ring / rotor lip moves as an antinode, no nodal circle through the contact)
         idx = next(
-            (i for i in range(sol.vectors.shape[1]) if _contact_fraction(asm, sol.vectors[:, i], section) >= 0.5), 0
+            (
+                i
+                for i in range(sol.vectors.shape[1])
+                if _contact_fraction(asm, sol.vectors[:, i], section) >= 0.5
+            ),
+            0,
         )
     vec = sol.vectors[:, idx].copy()
     Wc, _, _ = radial_shapes(asm, vec, np.array([0.5 * sum(section.contact_r)]))
@@ -156,7 +162,8 @@ class StatorModel(BodyModel):
     cp : (2,) complex clamped capacitances (2.34) of arrays A, B [F].
     theta_sensor, c_sensor : (2,) coupling and clamped capacitance of the sensor electrode, or None.
     electrode_area : (2,) active electrode area of A, B [m²] (etch lines removed).
-    b_polarity_flipped : whether B's sector polarities were negated to make V_B = iV_A a forward wave.
+    a_polarity_flipped, b_polarity_flipped : whether A's / B's sector polarities were negated (labelling
+    convention: Re Θ̃_cA > 0 and Θ̃_sB = −Θ̃_cA, so that V_B = iV_A drives a forward wave).
     """
 
     theta: np.ndarray = None
@@ -165,6 +172,7 @@ class StatorModel(BodyModel):
     c_sensor: complex | None = None
     electrode_area: np.ndarray = None
     b_polarity_flipped: bool = False
+    a_polarity_flipped: bool = False
 
 
 @dataclass(frozen=True)
@@ -262,7 +270,7 @@ def stator_electromechanics(preset: Preset, drive_voltage: float, temperature: f
     """Full-DOF Θ columns, areas and clamped capacitances of arrays A, B and the sensor.
 
     Returns dict with 'A', 'B', 'sensor' -> (theta_c (n,), theta_s (n,), area, cp) (sensor may be None) and
-    'b_sign' (+1/−1, the forward-wave orientation of B, decided at Δθ = 0).
+    'a_sign', 'b_sign' (+1/−1: polarity orientation of A and B, decided at Δθ = 0).
     """
     sec = preset.stator_section
     m = _modes(sec, preset.n_waves, preset.n_w, preset.n_inplane, preset.stator_modal.mode_index)
@@ -270,13 +278,17 @@ def stator_electromechanics(preset: Preset, drive_voltage: float, temperature: f
     out = {}
     for conn in ("A", "B", "sensor"):
         out[conn] = _array_coupling(m.asm, sec, conn, pc.e31, pc.eps33S, shift, m.vec)
-    # forward-wave orientation of B at Δθ = 0: Θ̃_sB must be −Θ̃_cA
+    # orientation at Δθ = 0 (a labelling convention of the sector polarities): A such that Re Θ̃_cA > 0,
+    # then B such that Θ̃_sB = −Θ̃_cA, so that V_B = i V_A drives the forward wave (Θ̃V ∝ (1, −i))
     a0 = _array_coupling(m.asm, sec, "A", pc.e31, pc.eps33S, 0.0, m.vec)
     b0 = _array_coupling(m.asm, sec, "B", pc.e31, pc.eps33S, 0.0, m.vec)
-    ratio = (m.vec @ b0[1]) / (m.vec @ a0[0])
+    a_sign = -1 if (m.vec @ a0[0]).real < 0 else 1
+    ratio = (m.vec @ b0[1]) / (a_sign * (m.vec @ a0[0]))
     b_sign = -1 if ratio.real > 0 else 1
-    tc, ts, a, cp = out["B"]
-    out["B"] = (b_sign * tc, b_sign * ts, a, cp)
+    for conn, sgn in (("A", a_sign), ("B", b_sign)):
+        tc, ts, a, cp = out[conn]
+        out[conn] = (sgn * tc, sgn * ts, a, cp)
+    out["a_sign"] = a_sign
     out["b_sign"] = b_sign
     out["modes"] = m
     out["piezo"] = pc
@@ -343,7 +355,9 @@ def build_motor(
     """
     p = _as_preset(preset, rotor)
     rs = p.rotor
-    t_poly = temperature + p.polymer_temperature_offset if polymer_temperature is None else polymer_temperature
+    t_poly = (
+        temperature + p.polymer_temperature_offset if polymer_temperature is None else polymer_temperature
+    )
     f_drive_ref = p.stator_modal.f_ideal
     omega_ref = 2 * math.pi * f_drive_ref
     elastic = _elastic_of(drive_voltage, temperature, omega_ref, t_poly)
@@ -381,6 +395,7 @@ def build_motor(
         c_sensor=c_sens,
         electrode_area=_ro(np.array([em["A"][2], em["B"][2]])),
         b_polarity_flipped=em["b_sign"] < 0,
+        a_polarity_flipped=em["a_sign"] < 0,
     )
 
     # ---- rotor ------------------------------------------------------------------------------------

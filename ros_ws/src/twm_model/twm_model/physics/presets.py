@@ -127,7 +127,9 @@ class _Node:
         if name not in cat:
             raise PresetError(f"{self._p(key)}: unknown material {name!r}; known: {', '.join(sorted(cat))}")
         if not isinstance(cat[name], kinds):
-            raise PresetError(f"{self._p(key)}: material {name!r} is a {type(cat[name]).__name__}, not allowed here")
+            raise PresetError(
+                f"{self._p(key)}: material {name!r} is a {type(cat[name]).__name__}, not allowed here"
+            )
         return name
 
 
@@ -295,7 +297,9 @@ def _teeth(body: _Node) -> tuple[Teeth, ...]:
         if t.r_tip_out <= t.r_tip_in:
             raise PresetError(f"{tn.path}.r_tip_out_m: must be > r_tip_in_m")
         if t.count * t.slit_width >= 2 * math.pi * min(t.r_base_in, t.r_tip_in):
-            raise PresetError(f"{tn.path}.slit_width_m: slits wider than the circumference at the inner radius")
+            raise PresetError(
+                f"{tn.path}.slit_width_m: slits wider than the circumference at the inner radius"
+            )
         out.append(t)
     return tuple(out)
 
@@ -348,12 +352,16 @@ def parse_preset(data: dict, name: str, source: str = "", rotor: str | float | N
             p = f"{st.path}.segments[{i}].layers[{j}]"
             if isinstance(mat, Piezoceramic):
                 if lay.piezo_ring not in ring_names:
-                    raise PresetError(f"{p}.piezo_ring: piezo layer must name one of piezo_rings {sorted(ring_names)}")
+                    raise PresetError(
+                        f"{p}.piezo_ring: piezo layer must name one of piezo_rings {sorted(ring_names)}"
+                    )
                 piezo_mats.add(lay.material)
             elif lay.piezo_ring is not None:
                 raise PresetError(f"{p}.piezo_ring: only piezoceramic layers can be electroded")
     if len(piezo_mats) != 1:
-        raise PresetError(f"{st.path}.segments: exactly one piezoceramic material required, got {sorted(piezo_mats)}")
+        raise PresetError(
+            f"{st.path}.segments: exactly one piezoceramic material required, got {sorted(piezo_mats)}"
+        )
     en = st.node("electrodes")
     layout = en.str_("layout", choices=("shinsei", "bimorph"))
     etch = en.num("etch_line_width_m", nonneg=True)
@@ -518,7 +526,9 @@ def _read(name_or_path: str | Path) -> tuple[dict, str, str]:
     else:
         res = resources.files("twm_model.physics").joinpath("presets", f"{name_or_path}.yaml")
         if not res.is_file():
-            raise PresetError(f"unknown preset {name_or_path!r}; packaged presets: {', '.join(list_presets())}")
+            raise PresetError(
+                f"unknown preset {name_or_path!r}; packaged presets: {', '.join(list_presets())}"
+            )
         text = res.read_text(encoding="utf-8")
         label, src = str(name_or_path), f"package:presets/{name_or_path}.yaml"
     try:

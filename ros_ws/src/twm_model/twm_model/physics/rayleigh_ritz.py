@@ -164,7 +164,11 @@ def _assemble_cached(section: CrossSection, n_waves: int, n_w: int, n_inplane: i
     mass = {}
     for mat, h in mom_m.items():
         w0, w1, w2 = jac * h[0], jac * h[1], jac * h[2]
-        M = _sym_product(ops.U0, ops.U0, w0) + _sym_product(ops.V0, ops.V0, w0) + _sym_product(ops.W0, ops.W0, w0)
+        M = (
+            _sym_product(ops.U0, ops.U0, w0)
+            + _sym_product(ops.V0, ops.V0, w0)
+            + _sym_product(ops.W0, ops.W0, w0)
+        )
         X = _sym_product(ops.U0, ops.U1, w1) + _sym_product(ops.V0, ops.V1, w1)
         M += X + X.T
         if rotary:

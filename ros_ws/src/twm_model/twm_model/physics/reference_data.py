@@ -36,14 +36,19 @@ def table_5_4() -> dict[tuple[str, str], dict[str, float | None]]:
     out = {}
     for row in reference_rows("table_5_4_modal_frequencies.csv"):
         out[(row["motor"], row["component"])] = {
-            k: (float(v) if v not in ("", None) else None) for k, v in row.items() if k not in ("motor", "component")
+            k: (float(v) if v not in ("", None) else None)
+            for k, v in row.items()
+            if k not in ("motor", "component")
         }
     return out
 
 
 def rotor_fem_khz() -> dict[tuple[str, str], float]:
     """Tables 3.2/3.3: FEM B0,9 frequency [kHz] keyed by (motor, lip height string in inches)."""
-    return {(r["motor"], r["rotor_lip_in"]): float(r["b09_fem_khz"]) for r in reference_rows("rotor_arrays_fem.csv")}
+    return {
+        (r["motor"], r["rotor_lip_in"]): float(r["b09_fem_khz"])
+        for r in reference_rows("rotor_arrays_fem.csv")
+    }
 
 
 def stator_admittance() -> list[dict[str, float | str | None]]:

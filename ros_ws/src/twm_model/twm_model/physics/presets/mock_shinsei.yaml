@@ -28,23 +28,23 @@ stator:
         - {material: phosphor_bronze_544, z_bottom_m: -0.0030, z_top_m: 0.0030}
     - name: flange               # thin flange: supports the ring, not in its bending (3.1.1)
       r_in_m: 0.0100
-      r_out_m: 0.0215
-      layers:                    # flush with the ring's flat underside (judgement); thickness: judgement
-        - {material: phosphor_bronze_544, z_bottom_m: -0.00125, z_top_m: -0.00045}
-    - name: ring                 # thick outer ring; thickness fitted to Table 5.4 f_R-R (mock stator)
-      r_in_m: 0.0215
+      r_out_m: 0.018546            # = ring inner radius (fitted, see ring)
+      layers:                    # flush with the ring's flat underside, 0.8 mm thick (judgement)
+        - {material: phosphor_bronze_544, z_bottom_m: -0.0012805, z_top_m: -0.0004805}
+    - name: ring                 # thick outer ring; thickness 2.561 mm fitted to Table 5.4 f_R-R (mock stator)
+      r_in_m: 0.018546            # = piezo inner radius, fitted to the mock's Table 3.4 capacitance
       r_out_m: 0.0300            # 60 mm diameter (3.1.1)
       layers:
-        - {material: phosphor_bronze_544, z_bottom_m: -0.00125, z_top_m: 0.00125}
+        - {material: phosphor_bronze_544, z_bottom_m: -0.0012805, z_top_m: 0.0012805}
         # single 0.5 mm ring bonded below the teeth to the outer edge (3.1.1); its inner radius fitted to the
         # Table 3.4 capacitance of the mock Shinsei (same geometry, PZT-4)
-        - {material: pzt4, z_bottom_m: -0.00175, z_top_m: -0.00125, piezo_ring: main}
+        - {material: pzt4, z_bottom_m: -0.0017805, z_top_m: -0.0012805, piezo_ring: main}
   teeth:
     - count: 72                  # 3.1.1
       material: phosphor_bronze_544
-      z_base_m: 0.00125
-      z_tip_m: 0.00325           # tooth height 2.0 mm (judgement; trapezoid "extends the height", 3.1.1)
-      r_base_in_m: 0.0215        # trapezoidal radial section: base spans the ring over the piezo ...
+      z_base_m: 0.0012805
+      z_tip_m: 0.0032805          # tooth height 2.0 mm (judgement; trapezoid "extends the height", 3.1.1)
+      r_base_in_m: 0.018546       # trapezoidal radial section: base spans the ring over the piezo ...
       r_base_out_m: 0.0300
       r_tip_in_m: 0.0270         # ... tip narrower, contact width ~3 mm (judgement)
       r_tip_out_m: 0.0300
@@ -73,7 +73,7 @@ rotor:
   lip_segment: lip
   polymer:
     thickness_m: 1.778e-4        # lapped to 7 mil "to match ... the nominal Shinsei USR60 rotor" (3.1.6)
-    r_in_m: 0.0276               # trimmed to the lip (3.1.6)
+    r_in_m: 0.028065             # trimmed to the lip (3.1.6)
     r_out_m: 0.0298
   segments:
     - name: hub
@@ -93,11 +93,11 @@ rotor:
         - {material: aluminium_6061, z_bottom_m: -0.0005, z_top_m: 0.0020}
     - name: outer_flange
       r_in_m: 0.0190
-      r_out_m: 0.0276
+      r_out_m: 0.028065
       layers:
         - {material: aluminium_6061, z_bottom_m: -0.0005, z_top_m: 0.0005}
     - name: lip                  # z_top = z_bottom + lip height of each rotor
-      r_in_m: 0.0276
+      r_in_m: 0.028065          # lip radial width 1.735 mm fitted to Table 5.4 f_R-R(0.125) = 59.402 kHz
       r_out_m: 0.0298
       material: aluminium_6061
       z_bottom_m: -0.0010        # lower lip height below the flange (fixed across the array, 3.1.5)
@@ -110,14 +110,14 @@ rotors:
     friction_coefficient: 0.14
     f_fem_hz: 53049.0
     f_rr_thesis_hz: 59402.0      # Table 5.4
-    f_ideal_hz: 52889.9          # Table 5.4: 52.890 kHz
+    f_ideal_hz: 52890.0          # Table 5.4 (= 53.049 x 0.997)
     delta_f_hz: 0.0
     source: "Table 3.2 x 0.997 = Table 5.4"
 default_rotor: "0.125"
 
 contact:
   preload_n: 160.0               # 36 lb (3.1.3, 4.0)
-  r_in_m: 0.0276                 # overlap of tooth tips and polymer ring
+  r_in_m: 0.028065               # overlap of tooth tips and polymer ring
   r_out_m: 0.0298
   polymer_temperature_offset_k: 10.0   # polymer assumed 10 K above the motor (40 C at 30 C, 5.2)
 

@@ -26,26 +26,26 @@ stator:
         - {material: phosphor_bronze_544, z_bottom_m: -0.0030, z_top_m: 0.0030}
     - name: web                  # thinner step between hub and plate (judgement)
       r_in_m: 0.0120
-      r_out_m: 0.0220
+      r_out_m: 0.024232
       layers:
         - {material: phosphor_bronze_544, z_bottom_m: -0.0010, z_top_m: 0.0010}
-    - name: plate_piezo          # plate thickness fitted to Table 5.4 f_R-R (28.935 kHz)
-      r_in_m: 0.0220             # piezo inner radius fitted to the Table 3.4 capacitances
+    - name: plate_piezo          # plate thickness 3.340 mm fitted to Table 5.4 f_R-R (28.935 kHz)
+      r_in_m: 0.024232           # piezo inner radius fitted to the Table 3.4 capacitances
       r_out_m: 0.033592          # piezo outer radius = tooth inner radius - 20 mil gap (3.1.6)
       layers:
-        - {material: phosphor_bronze_544, z_bottom_m: -0.00150, z_top_m: 0.00150}
-        - {material: pzt4, z_bottom_m: -0.00200, z_top_m: -0.00150, piezo_ring: lower}   # 0.5 mm (3.1.3)
-        - {material: pzt4, z_bottom_m: 0.00150, z_top_m: 0.00200, piezo_ring: upper}
+        - {material: phosphor_bronze_544, z_bottom_m: -0.00167, z_top_m: 0.00167}
+        - {material: pzt4, z_bottom_m: -0.00217, z_top_m: -0.00167, piezo_ring: lower}   # 0.5 mm (3.1.3)
+        - {material: pzt4, z_bottom_m: 0.00167, z_top_m: 0.00217, piezo_ring: upper}
     - name: plate_teeth
       r_in_m: 0.033592
       r_out_m: 0.0381            # 3 in diameter (3.1.3)
       layers:
-        - {material: phosphor_bronze_544, z_bottom_m: -0.00150, z_top_m: 0.00150}
+        - {material: phosphor_bronze_544, z_bottom_m: -0.00167, z_top_m: 0.00167}
   teeth:
     - count: 72                  # rectangular, "blocky" teeth at the outer radius, both faces (3.1.3, 5.3.1)
       material: phosphor_bronze_544
-      z_base_m: 0.00150
-      z_tip_m: 0.00350           # height 2.0 mm (judgement)
+      z_base_m: 0.00167
+      z_tip_m: 0.00367           # height 2.0 mm (judgement)
       r_base_in_m: 0.0341        # radial width 4.0 mm (judgement, ~1.27 x the USR60 tip width)
       r_base_out_m: 0.0381
       r_tip_in_m: 0.0341
@@ -53,8 +53,8 @@ stator:
       slit_width_m: 0.0008       # judgement (~25 % of the 3.2 mm pitch)
     - count: 72
       material: phosphor_bronze_544
-      z_base_m: -0.00150
-      z_tip_m: -0.00350
+      z_base_m: -0.00167
+      z_tip_m: -0.00367
       r_base_in_m: 0.0341
       r_base_out_m: 0.0381
       r_tip_in_m: 0.0341
@@ -87,7 +87,7 @@ rotor:
   lip_segment: lip
   polymer:
     thickness_m: 1.778e-4        # 7 mil (3.1.6)
-    r_in_m: 0.0350
+    r_in_m: 0.0355477            # trimmed to the lip (3.1.6)
     r_out_m: 0.0378
   segments:
     - name: hub
@@ -107,11 +107,11 @@ rotor:
         - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0025}
     - name: outer_flange
       r_in_m: 0.0240
-      r_out_m: 0.0350
+      r_out_m: 0.0355477
       layers:
         - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0006}
     - name: lip
-      r_in_m: 0.0350
+      r_in_m: 0.0355477         # lip radial width 2.252 mm: least squares on the one-sided Table 5.4 f_R-R
       r_out_m: 0.0378
       material: aluminium_6061
       z_bottom_m: -0.0013
@@ -158,7 +158,7 @@ default_rotor: "0.170"
 
 contact:
   preload_n: 258.0               # 58 lb (3.1.3)
-  r_in_m: 0.0350                 # overlap of tooth tips and polymer ring
+  r_in_m: 0.0355477              # overlap of tooth tips and polymer ring
   r_out_m: 0.0378
   polymer_temperature_offset_k: 10.0
 
