@@ -62,18 +62,19 @@ class Interface:
 
 
 @jit
-def _march(values, time_fn, fn, coef, proj, k_n, c_n, k_t, c_t, mu, dt, jacobian,
+def _march(values, time_fn, fn, coef, proj_re, proj_im, k_n, c_n, k_t, c_t, mu, dt, active,
            g_w, g_v, dg_w, dg_v, loss_normal, loss_slip, contact, stick_frac, f_w_last, f_v_last, v_c_last,
            stick_last):
     # values[q, j, k]: quantity q of point j at step k (0 overlap Δw, 1 its rate, 2 tangential δ, 3 its
-    # rate); their derivatives are coef[q, j, m] * time_fn[fn[q, m], k] (one time function per unknown).
+    # rate); their derivatives are coef[q, j, m] * time_fn[fn[q, m], k] (one time function per unknown),
+    # carried for the unknowns listed in ``active`` only.
     n_points = coef.shape[1]
     n_dof = coef.shape[2]
     n_steps = values.shape[2]
-    n_proj, n_last = proj.shape
+    n_proj, n_last = proj_re.shape
     first_last = n_steps - n_last
     relax = 1.0 / (c_t + k_t * dt)
-    n_d = n_dof if jacobian else 0
+    n_d = active.size
     d_ov = np.zeros(n_dof)
     d_ov_prev = np.zeros(n_dof)
     d_rate = np.zeros(n_dof)
@@ -82,13 +83,9 @@ def _march(values, time_fn, fn, coef, proj, k_n, c_n, k_t, c_t, mu, dt, jacobian
     d_fv = np.zeros(n_dof)
     d_slip = np.zeros(n_dof)
     d_vc = np.zeros(n_dof)
+    dfw_last = np.zeros((n_last, n_d))
+    dfv_last = np.zeros((n_last, n_d))
     for j in range(n_points):
-        for p in range(n_proj):
-            g_w[j, p] = 0.0
-            g_v[j, p] = 0.0
-            for m in range(n_d):
-                dg_w[j, p, m] = 0.0
-                dg_v[j, p, m] = 0.0
         loss_normal[j] = 0.0
         loss_slip[j] = 0.0
         contact[j] = 0.0
@@ -101,10 +98,11 @@ def _march(values, time_fn, fn, coef, proj, k_n, c_n, k_t, c_t, mu, dt, jacobian
             rate = values[1, j, k]
             delta = values[2, j, k]
             drate = values[3, j, k]
-            for m in range(n_d):
-                d_ov[m] = coef[0, j, m] * time_fn[fn[0, m], k]
-                d_rate[m] = coef[1, j, m] * time_fn[fn[1, m], k]
-                d_delta[m] = coef[2, j, m] * time_fn[fn[2, m], k]
+            for a in range(n_d):
+                m = active[a]
+                d_ov[a] = coef[0, j, m] * time_fn[fn[0, m], k]
+                d_rate[a] = coef[1, j, m] * time_fn[fn[1, m], k]
+                d_delta[a] = coef[2, j, m] * time_fn[fn[2, m], k]
             if k == 0:
                 ov_prev = ov
                 slip = delta  # start unstressed: v_c = 0
@@ -162,13 +160,9 @@ def _march(values, time_fn, fn, coef, proj, k_n, c_n, k_t, c_t, mu, dt, jacobian
 
             if k >= first_last:
                 i = k - first_last
-                for p in range(n_proj):
-                    c = proj[p, i]
-                    g_w[j, p] += c * f_w
-                    g_v[j, p] += c * f_v
-                    for m in range(n_d):
-                        dg_w[j, p, m] += c * d_fw[m]
-                        dg_v[j, p, m] += c * d_fv[m]
+                for a in range(n_d):
+                    dfw_last[i, a] = d_fw[a]
+                    dfv_last[i, a] = d_fv[a]
                 loss_normal[j] += rate * f_w
                 loss_slip[j] += drate * f_v
                 contact[j] += weight
@@ -182,6 +176,12 @@ def _march(values, time_fn, fn, coef, proj, k_n, c_n, k_t, c_t, mu, dt, jacobian
         loss_slip[j] /= n_last
         contact[j] /= n_last
         stick_frac[j] /= n_last
+        # Projections of the last period (Fourier coefficients) and of its derivatives.
+        g_w[j] = proj_re @ f_w_last[j] + 1j * (proj_im @ f_w_last[j])
+        g_v[j] = proj_re @ f_v_last[j] + 1j * (proj_im @ f_v_last[j])
+        if n_d > 0:
+            dg_w[j] = proj_re @ dfw_last + 1j * (proj_im @ dfw_last)
+            dg_v[j] = proj_re @ dfv_last + 1j * (proj_im @ dfv_last)
 
 
 @dataclass(frozen=True)
@@ -274,8 +274,9 @@ def march(kin, x, interface, jacobian=True):
     x : ndarray, shape (n_dof,)
         Solver unknowns.
     interface : Interface
-    jacobian : bool
-        Carry the derivatives (forward mode) through the march.
+    jacobian : bool or array of int
+        Carry the derivatives (forward mode) through the march: for all unknowns (True), none (False) or
+        the listed unknowns (the columns of the derivative arrays then follow that list).
 
     Returns
     -------
@@ -283,7 +284,13 @@ def march(kin, x, interface, jacobian=True):
     """
     _, n_points, n_dof = kin.coef.shape
     n_proj, n_last = kin.projection.shape
-    n_d = n_dof if jacobian else 0
+    if jacobian is True:
+        active = np.arange(n_dof)
+    elif jacobian is False:
+        active = np.zeros(0, np.int64)
+    else:
+        active = np.asarray(jacobian, np.int64)
+    n_d = active.size
     g_w = np.empty((n_points, n_proj), complex)
     g_v = np.empty_like(g_w)
     dg_w = np.empty((n_points, n_proj, n_d), complex)
@@ -291,10 +298,11 @@ def march(kin, x, interface, jacobian=True):
     per_point = [np.empty(n_points) for _ in range(4)]
     last = [np.empty((n_points, n_last)) for _ in range(3)]
     sticking = np.empty((n_points, n_last), np.bool_)
-    _march(kin.values(x), kin.time_fn, kin.fn, kin.coef, kin.projection, interface.k_n, interface.c_n,
-           interface.k_t, interface.c_t, interface.mu, kin.dt, jacobian, g_w, g_v, dg_w, dg_v, *per_point,
+    _march(kin.values(x), kin.time_fn, kin.fn, kin.coef, np.ascontiguousarray(kin.projection.real),
+           np.ascontiguousarray(kin.projection.imag), interface.k_n, interface.c_n,
+           interface.k_t, interface.c_t, interface.mu, kin.dt, active, g_w, g_v, dg_w, dg_v, *per_point,
            *last, sticking)
-    if not jacobian:
+    if n_d == 0:
         dg_w = dg_v = None
     return PointResponse(g_w, g_v, dg_w, dg_v, *per_point, *last, sticking)
 

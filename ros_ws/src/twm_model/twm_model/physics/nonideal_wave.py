@@ -164,7 +164,8 @@ class WaveResponse:
 def evaluate(x, kin, pts, surface, interface, omega, jacobian=True):
     """Contact response of the multi-harmonic state ``x`` (the time-domain step of the AFT, 2.2.7).
 
-    Fourier coefficients of the real force signals are 2× the projections for n ≥ 1 (2.62).
+    Fourier coefficients of the real force signals are 2× the projections for n ≥ 1 (2.62). ``jacobian``
+    is passed to :func:`~.contact.march` (True, False or the unknowns to differentiate).
     """
     resp = march(kin, x, interface, jacobian)
     faces = surface.faces
@@ -181,7 +182,7 @@ def evaluate(x, kin, pts, surface, interface, omega, jacobian=True):
     rotor = g_w.T @ rotor_w + g_v.T @ rotor_v
     r = surface.r[pts.radius]
     d_stator = d_rotor = d_axial = d_torque = None
-    if jacobian:
+    if resp.dg_w is not None:
         dg_w, dg_v = 2.0 * resp.dg_w[:, 1:], 2.0 * resp.dg_v[:, 1:]
         d_stator = np.einsum("jhm,jb->hbm", dg_w, stator_w) + np.einsum("jhm,jb->hbm", dg_v, stator_v)
         d_rotor = np.einsum("jhm,jb->hbm", dg_w, rotor_w) + np.einsum("jhm,jb->hbm", dg_v, rotor_v)
