@@ -190,7 +190,7 @@ build_twm_msgs() {
     return
   fi
   needs_work twm_msgs || return 0
-  log "twm_msgs: building with cmake and installing into $VENV (takes ~15 s)"
+  log "twm_msgs: building with cmake and installing into $VENV (takes 20-40 s)"
   rm -f "$STAMPS/twm_msgs"
   if [[ -f "$manifest" ]]; then # remove what the previous build installed (e.g. a message since deleted)
     xargs -d '\n' rm -f <"$manifest"
