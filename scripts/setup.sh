@@ -110,7 +110,7 @@ apt_packages() {
     apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null ||
       die "apt-get install ${missing[*]} failed." "Set TWM_SKIP_APT=1 to skip this step."
   else
-    log "NOTE: Debian packages missing (needed later for headless Rerun screenshots): ${missing[*]}"
+    log "NOTE: Debian packages of requirements/apt.txt missing: ${missing[*]}"
     log "      not root, so not installing them; run: sudo apt-get install ${missing[*]}"
   fi
 }
