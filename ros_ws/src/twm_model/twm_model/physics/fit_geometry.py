@@ -14,8 +14,8 @@ Fitted dimensions (all others are recorded judgements in the YAML files):
 * Symmetric prototype stator (one- and two-sided): piezo-ring inner radius from the mean 18-sector
   capacitance of the four Table 3.4 rows, plate thickness from f_R-R = 28.935 kHz.
 * USR60 rotor family: lip radial width from f_R-R(0.125 in) = 59.402 kHz.
-* Prototype rotor family: lip radial width by least squares on log f over the four one-sided f_R-R rows;
-  two-sided rotor: hub inner radius (the thesis's "slightly larger inner diameter") from f_R-R(0.170).
+* Prototype rotor family: lip radial width by least squares on log f over the four one-sided f_R-R rows
+  (the two-sided rotors share lip and flange; their larger bore is a judgement, residual reported).
 
 Capacitance: compared at the documented low-field limit (0 V_p, materials.Piezoceramic) with the model's
 quasi-static capacitance C_p + ΘᵀK⁻¹Θ (motors.quasistatic_capacitance), because the measured backbone
@@ -235,25 +235,25 @@ def fit_prototype_rotors(verbose=True):
 
     res = minimize_scalar(cost, bounds=(1.5e-3, 3.5e-3), method="bounded", options={"xatol": 1e-7})
     w = float(res.x)
-    d2 = raw("two_sided")
-    set_rotor_lip_width(d2, w)
+    # two-sided rotors: same lip and flange (3.1.4); their hub (8 mm bore) is a judgement, and a larger bore
+    # LOWERS f_R-R in this model, so the thesis's +1.5 % two-sided/one-sided difference is left as residual
+    d2 = set_rotor_lip_width(raw("two_sided"), w)
     tgt2 = t54[("two_sided", "rotor_0.170")]["f_rayleigh_ritz_khz"] * 1e3
-    r_in = brentq(
-        lambda x: rotor_f_rr(set_rotor_hub_inner(d2, x), "two", "0.170") - tgt2, 0.004, 0.0110, xtol=1e-7
-    )
+    f2 = rotor_f_rr(d2, "two", "0.170")
     if verbose:
         print(
             f"prototype rotors: lip radial width {w:.6f} m (least squares over {keys}); "
-            f"two-sided hub inner radius {r_in:.6f} m (f_R-R(0.170) = {tgt2:.0f} Hz)"
+            f"two-sided f_R-R(0.170) {f2:.0f} Hz vs {tgt2:.0f} Hz ({100 * (f2 / tgt2 - 1):+.2f} %)"
         )
-    return {"lip radial width [m]": w, "two-sided hub inner radius [m]": r_in}
+    return {"lip radial width [m]": w}
 
 
 # --------------------------------------------------------------------------------------------------
 # report
 # --------------------------------------------------------------------------------------------------
-def report(out=sys.stdout) -> list[dict]:
+def report(out=None) -> list[dict]:
     """Print and return one row per constraint: preset, item, target, achieved, error %."""
+    out = sys.stdout if out is None else out
     rows = []
 
     def row(preset, item, target, achieved, unit, note=""):
