@@ -11,6 +11,8 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- figures of the model (twm_model.physics.plots; imported lazily) -->
+  <exec_depend>python3-matplotlib</exec_depend>
   <!-- optional accelerator (twm_model.physics.jit falls back to plain Python without it); pip-only on most systems -->
   <exec_depend>python3-numba</exec_depend>
 
