@@ -1,5 +1,5 @@
 """build_motor against the thesis: Table 5.4 f_R-R (±3 %), rotor trends (Tables 3.2/3.3), capacitances
-(Table 3.4), electrode orientation (forward wave), mode rotation, sensor, (5.10) update, contract."""
+(Table 3.4), electrode orientation (phase_b = +π/2 gives the backward wave), mode rotation, sensor, (5.10) update, contract."""
 
 import math
 
@@ -61,17 +61,18 @@ def test_one_sided_arrays_have_17_of_18_sectors():
 
 
 @pytest.mark.parametrize("name", ["usr60", "mock_shinsei", "one_sided", "two_sided"])
-def test_forward_wave_forcing_and_ideal_theta_is_diagonal(name):
+def test_quadrature_drive_forces_the_backward_wave_and_ideal_theta_is_diagonal(name):
     m = build_motor(name)
     th = m.stator.theta
     assert abs(th[0, 1]) < 1e-6 * abs(th[0, 0]) and abs(th[1, 0]) < 1e-6 * abs(th[1, 1])
     assert th[0, 0].real > 0
     f = th @ np.array([1.0, 1.0j])  # V_B = i V_A: B leads A by 90°
-    assert f / f[0] == pytest.approx(np.array([1.0, -1.0j]), abs=1e-6)
-    # the response of the degenerate pair is then an ideal forward wave a+ only: a± = (Z_c ± iZ_s)/2
+    assert f / f[0] == pytest.approx(np.array([1.0, 1.0j]), abs=1e-6)
+    # the response of the degenerate pair is then an ideal backward wave a- only (a± = (Z_c ± iZ_s)/2),
+    # which turns the rotor toward +θ: phase_b = +π/2 means positive speed (DriveCommand)
     z = f / (m.stator.lam - (2 * math.pi * 40e3) ** 2)
     a_fwd, a_bwd = (z[0] + 1j * z[1]) / 2, (z[0] - 1j * z[1]) / 2
-    assert abs(a_bwd) < 1e-6 * abs(a_fwd)
+    assert abs(a_fwd) < 1e-6 * abs(a_bwd)
 
 
 @pytest.mark.parametrize("name", ["mock_shinsei", "one_sided"])

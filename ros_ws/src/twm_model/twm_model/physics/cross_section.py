@@ -164,7 +164,7 @@ def shinsei_layout(
 
     A's sector k is centred at kπ/N (so A couples to mode c = cos Nθ only), the sensor spans
     [nπ/N − π/(2N), nπ/N], B's sectors are centred at nπ/N + π/(2N) + kπ/N (couples to mode s only).
-    B's polarity is (−1)^k here; ``rayleigh_ritz`` orients it so that V_B = i V_A drives a forward wave.
+    B's polarity is (−1)^k here; ``motor`` orients it so that V_B = i V_A drives the backward wave (positive speed).
     """
     n = n_waves
     half = math.pi / n

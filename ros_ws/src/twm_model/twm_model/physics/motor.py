@@ -6,8 +6,8 @@ B0,N pair (2.56)–(2.61), updates the eigenvalues with (5.10), and returns a fr
 Sign conventions (DESIGN.md): mode c is w = W cos Nθ, u = U cos Nθ, v = V sin Nθ; mode s is the same shape
 rotated by +π/(2N) (w = W sin Nθ, v = −V cos Nθ). W is made positive at the middle of the contact annulus.
 Arrays: A couples to mode c (polarity oriented so that Re Θ̃_cA > 0), B to mode s; B's polarity is oriented
-so that V_B = i·V_A (B leading A by 90°)
-forces (Θ̃ V) ∝ (1, −i), i.e. an ideal forward wave (Z_c = A, Z_s = −iA) travelling toward +θ.
+so that V_B = i·V_A (B leading A by 90°, phase_b = +π/2) forces (Θ̃ V) ∝ (1, +i), i.e. an ideal backward
+wave (Z_c = A, Z_s = +iA) travelling toward −θ, which turns the rotor toward +θ: positive speed.
 
 Units: modal coordinates z [m kg^½] (mass-normalised shapes [kg^−½]); λ [rad²/s²]; Θ̃ = V_sᵀΘ [N/V per
 kg^½, i.e. the modal force per volt on the mass-normalised coordinate]; C_p [F].
@@ -163,7 +163,8 @@ class StatorModel(BodyModel):
     theta_sensor, c_sensor : (2,) coupling and clamped capacitance of the sensor electrode, or None.
     electrode_area : (2,) active electrode area of A, B [m²] (etch lines removed).
     a_polarity_flipped, b_polarity_flipped : whether A's / B's sector polarities were negated (labelling
-    convention: Re Θ̃_cA > 0 and Θ̃_sB = −Θ̃_cA, so that V_B = iV_A drives a forward wave).
+    convention: Re Θ̃_cA > 0 and Θ̃_sB = +Θ̃_cA, so that V_B = iV_A drives the backward wave, i.e. positive
+    speed).
     """
 
     theta: np.ndarray = None
@@ -279,12 +280,13 @@ def stator_electromechanics(preset: Preset, drive_voltage: float, temperature: f
     for conn in ("A", "B", "sensor"):
         out[conn] = _array_coupling(m.asm, sec, conn, pc.e31, pc.eps33S, shift, m.vec)
     # orientation at Δθ = 0 (a labelling convention of the sector polarities): A such that Re Θ̃_cA > 0,
-    # then B such that Θ̃_sB = −Θ̃_cA, so that V_B = i V_A drives the forward wave (Θ̃V ∝ (1, −i))
+    # then B such that Θ̃_sB = +Θ̃_cA, so that V_B = i V_A (phase_b = +π/2) drives the backward wave
+    # (Θ̃V ∝ (1, +i)), which turns the rotor toward +θ: positive speed (DESIGN.md, DriveCommand)
     a0 = _array_coupling(m.asm, sec, "A", pc.e31, pc.eps33S, 0.0, m.vec)
     b0 = _array_coupling(m.asm, sec, "B", pc.e31, pc.eps33S, 0.0, m.vec)
     a_sign = -1 if (m.vec @ a0[0]).real < 0 else 1
     ratio = (m.vec @ b0[1]) / (a_sign * (m.vec @ a0[0]))
-    b_sign = -1 if ratio.real > 0 else 1
+    b_sign = -1 if ratio.real < 0 else 1
     for conn, sgn in (("A", a_sign), ("B", b_sign)):
         tc, ts, a, cp = out[conn]
         out[conn] = (sgn * tc, sgn * ts, a, cp)
