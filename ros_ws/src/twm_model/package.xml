@@ -15,6 +15,7 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- optional accelerator (twm_model.physics.jit falls back to plain Python without it); pip-only on most systems -->
   <exec_depend>python3-numba</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
 
   <!-- the rclpy node (twm_model.node) -->
   <exec_depend>rclpy</exec_depend>

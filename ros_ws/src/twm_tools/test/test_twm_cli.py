@@ -56,7 +56,7 @@ def test_each_command_module_registers_one_subcommand_named_after_it():
         sub = parser.add_subparsers(dest="command")
         module.register(sub)
         assert list(sub.choices) == [name]
-        assert callable(parser.parse_args([name]).func)
+        assert callable(sub.choices[name].get_default("func"))  # commands may require arguments
 
 
 def test_demo_prints_the_plan_and_exits_2():

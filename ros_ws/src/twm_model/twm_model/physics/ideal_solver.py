@@ -266,7 +266,7 @@ def solve(problem, y0=None, tol=1e-9, max_iter=40):
                     break
             t *= 0.5
         if accepted is None:
-            message = "line search failed"
+            message = "no steady state found from this start (line search failed)"
             break
         y, res, jac, resp, norm = accepted
         history.append(norm)
@@ -277,6 +277,34 @@ def solve(problem, y0=None, tol=1e-9, max_iter=40):
     return IdealSolution(amplitude=float(y[0]), forcing_phase=float(y[1]), rotor=complex(y[2], y[3]),
                          height=float(y[4]), speed=float(y[5]), response=resp, converged=bool(converged),
                          iterations=it, residual=norm, message=message)
+
+
+def solve_by_preload(problem, start=0.05, max_halvings=6):
+    """Continuation in preload from a light touch, where the uncoupled start is nearly exact (2.2.7).
+
+    Load torque and numerical damping scale with the preload, so the problem keeps its proportions. With
+    strong contact (two faces, stiff polymer) the motor can have a second steady state at full contact with
+    the rotor stuck; following the preload up from a light touch stays on the running branch.
+    """
+    gamma = problem.damping
+    fraction, step, y = start, start, None
+    sol = None
+    while True:
+        scaled = replace(problem, preload=fraction * problem.preload,
+                         load_torque=fraction * problem.load_torque, gamma=fraction * gamma)
+        trial = solve(scaled, y)
+        if trial.converged:
+            sol, y = trial, state_vector(trial)
+            if fraction >= 1.0:
+                return sol
+            step = min(2.0 * step, 0.5)
+            fraction = min(1.0, fraction + step)
+        else:
+            if y is None or max_halvings == 0:
+                return trial
+            max_halvings -= 1
+            fraction -= 0.5 * step
+            step *= 0.5
 
 
 def solve_with_profiles(problem, solution):

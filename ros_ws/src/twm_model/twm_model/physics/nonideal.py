@@ -80,10 +80,15 @@ def solve_path(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, n_radial=7, max
     surface = steady_state.contact_surface(motor, n_radial)
     ideal = steady_state.operating_point(motor, start_drive, load_torque, n_radial=n_radial,
                                          eigenvalues=(mean_s, mean_r))
-    if not ideal.converged:
-        raise RuntimeError(f"no ideal-wave solution to start from: {ideal.message}")
     fundamental = WaveGrid((1,), grid.n_theta, grid.n_steps)
     x = from_ideal(ideal, (1,))
+    if not ideal.converged:
+        prob = problem(motor, drive, load_torque, grid, surface=surface, direction=direction)
+        failed = nonideal_solver.NonIdealSolution(
+            x=nonideal_solver.reorder(x, (1,), grid.orders), response=None, jacobian=None, converged=False,
+            iterations=0, jacobian_evaluations=0, residual=np.inf,
+            message=f"no ideal-wave solution to start from: {ideal.message}")
+        return failed, prob, [0.0]
     jac = None
     s, ds, path = 0.0, 1.0, [0.0]
     while s < 1.0:
@@ -113,7 +118,7 @@ def solve_path(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, n_radial=7, max
     return sol, prob, path
 
 
-def operating_point(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, warm=None, n_radial=7):
+def operating_point(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, warm=None, n_radial=7, fallback=True):
     """Solve the multi-harmonic steady state of ``motor`` (built with ``ideal=False``) and its performance.
 
     Parameters
@@ -128,6 +133,9 @@ def operating_point(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, warm=None,
     warm : OperatingPoint, optional
         A neighbouring non-ideal solution (same motor and grid) to start from, Jacobian included;
         default: :func:`solve_path` from the ideal solution.
+    fallback : bool
+        When the warm start fails, take :func:`solve_path` too (continuation turns this off so that a curve
+        ends where its branch does).
 
     Returns
     -------
@@ -137,7 +145,7 @@ def operating_point(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, warm=None,
         prob = problem(motor, drive, load_torque, grid, n_radial=n_radial)
         x_scale, r_scale = _scales(prob, warm.solution.x)
         sol = nonideal_solver.solve(prob, warm.solution.x, x_scale, r_scale, jacobian=warm.solution.jacobian)
-        if not sol.converged:
+        if not sol.converged and fallback:
             sol, prob, _ = solve_path(motor, drive, load_torque, grid, n_radial)
     else:
         sol, prob, _ = solve_path(motor, drive, load_torque, grid, n_radial)
@@ -154,6 +162,8 @@ def point(motor, drive, prob, sol):
     s = motor.stator
     faces = prob.surface.faces
     resp = sol.response
+    if resp is None:  # no state was ever evaluated (failed start): evaluate the last iterate for the report
+        resp = nonideal_solver.residual(prob, sol.x, jacobian=False)[2]
     p_em = performance.electromechanical_power(omega, voltage, s.theta, stator, orders)
     p_diel = performance.dielectric_power(omega, voltage, s.cp, orders)
     losses = performance.Losses(
@@ -195,7 +205,7 @@ def torque_curve(motor, drive, torques, grid=DEFAULT_GRID):
     """Speed-torque curve by continuation in torque; ends at the first load without a steady state."""
     points, warm = [], None
     for tau in torques:
-        op = operating_point(motor, drive, tau, grid, warm=warm)
+        op = operating_point(motor, drive, tau, grid, warm=warm, fallback=warm is None)
         points.append(op)
         if not op.converged:
             break

@@ -154,7 +154,7 @@ def ideal_problem(motor, drive, load_torque=0.0, n_radial=7, n_steps=250, surfac
 
 
 def operating_point(motor, drive, load_torque=0.0, warm=None, profiles=False, n_radial=7, n_steps=250,
-                    eigenvalues=None):
+                    eigenvalues=None, fallback=True):
     """Solve the ideal-wave steady state (2.76 reduced by 5.17) and its performance.
 
     Parameters
@@ -167,10 +167,16 @@ def operating_point(motor, drive, load_torque=0.0, warm=None, profiles=False, n_
         Torque opposing the motion [N m].
     warm : OperatingPoint, optional
         A neighbouring solution to start from (same motor); default: the uncoupled response (cold start).
+        When neither converges, the solution is followed up from a light preload
+        (:func:`~.ideal_solver.solve_by_preload`).
     profiles : bool
         Attach the Figure 5.5 contact profiles.
     eigenvalues : tuple of ndarray, optional
         (λ_s, λ_r) overriding the motor's.
+    fallback : bool
+        When the warm start fails, try the cold starts too. Continuation (curves) turns this off so that a
+        curve ends where its branch does (a fold of the speed-torque curve: stall) instead of jumping to
+        another branch.
 
     Returns
     -------
@@ -182,9 +188,13 @@ def operating_point(motor, drive, load_torque=0.0, warm=None, profiles=False, n_
     if warm is not None and warm.solution is not None:
         y0 = ideal_solver.state_vector(warm.solution)
     sol = ideal_solver.solve(problem, y0)
-    if not sol.converged and y0 is not None:
-        cold = ideal_solver.solve(problem)
-        sol = cold if cold.converged else sol
+    if not sol.converged and (fallback or y0 is None):
+        if y0 is not None:
+            cold = ideal_solver.solve(problem)
+            sol = cold if cold.converged else sol
+        if not sol.converged:
+            light = ideal_solver.solve_by_preload(problem)
+            sol = light if light.converged else sol
     if profiles:
         sol = ideal_solver.solve_with_profiles(problem, sol)
     return _performance(motor, drive, problem, direction, major, sol)
@@ -249,7 +259,7 @@ def torque_curve(motor, drive, torques, profiles=False):
     points = []
     warm = None
     for tau in torques:
-        op = operating_point(motor, drive, tau, warm=warm, profiles=profiles)
+        op = operating_point(motor, drive, tau, warm=warm, profiles=profiles, fallback=warm is None)
         points.append(op)
         if not op.converged:
             break
@@ -279,7 +289,7 @@ def stall_torque(motor, drive, upper=None, rel_tol=1e-3, curve=None):
     high = curve[-1].load_torque if not curve[-1].converged else upper
     while high - low > rel_tol * max(high, 1e-9):
         mid = 0.5 * (low + high)
-        op = operating_point(motor, drive, mid, warm=warm)
+        op = operating_point(motor, drive, mid, warm=warm, fallback=False)
         if op.converged:
             low, warm = mid, op
         else:
