@@ -37,6 +37,7 @@ setup(
     entry_points={
         "console_scripts": [
             "twm = twm_tools.cli:main",
+            "twm_recorder = twm_tools.recorder:main",
         ],
     },
 )

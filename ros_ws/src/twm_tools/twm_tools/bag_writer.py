@@ -1,0 +1,565 @@
+"""rosbag2-compatible bag writer (MCAP storage), crash-safe, and the repair of a bag cut short.
+
+A bag is a directory holding ``metadata.yaml`` (rosbag2 format version 9) and one ``<dir>_0.mcap`` file:
+
+* MCAP profile ``ros2``; each type's schema is encoded ``ros2msg``: the ``.msg`` text followed by every
+  dependency's (rosbag2's LocalMessageDefinitionSource layout), so the file alone decodes every message;
+* channels encoded ``cdr``, with the metadata rosbag2 writes: ``offered_qos_profiles`` (the v9 YAML list)
+  and ``topic_type_hash`` (RIHS01);
+* messages in zstd-compressed chunks, each followed by its message indexes; at close the summary section
+  (schemas, channels, statistics, chunk and metadata indexes, summary offsets) and a ``rosbag2`` metadata
+  record carrying ``serialized_metadata``, as rosbag2's MCAP storage plugin writes them.
+
+Crash safety: a chunk is closed when it holds ``chunk_size`` bytes or has been open ``chunk_interval``
+seconds, and then written straight to the operating system (no user-space buffer) together with its
+indexes, and ``metadata.yaml`` is rewritten atomically to match. So a process killed with SIGKILL leaves a
+file whose every completed chunk is intact, only the open chunk (at most ``chunk_interval`` s of data) is
+lost, and ``metadata.yaml`` describes the completed chunks. ``repair(bag)`` then rebuilds the file from the
+readable chunks (summary, indexes, footer) and rewrites ``metadata.yaml``. This module imports no rclpy.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import io
+import os
+import pathlib
+import threading
+import time
+from typing import Any
+
+import yaml
+from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader, breakup_chunk
+from mcap.writer import CompressionType, IndexType
+from mcap.writer import Writer as McapWriter
+
+from twm_tools import ros_types
+
+METADATA_FILE = "metadata.yaml"
+ROSBAG2_VERSION = 9
+ROS_DISTRO = "kilted"
+LIBRARY = "twm_tools.bag_writer (mcap-python)"
+
+# rmw's RMW_DURATION_INFINITE, as rosbag2 writes it in QoS profiles
+INFINITE = {"sec": 9223372036, "nsec": 854775807}
+
+
+def qos_profile(
+    *,
+    history: str = "keep_last",
+    depth: int = 10,
+    reliability: str = "reliable",
+    durability: str = "volatile",
+    deadline: dict | None = None,
+    lifespan: dict | None = None,
+    liveliness: str = "automatic",
+    liveliness_lease_duration: dict | None = None,
+    avoid_ros_namespace_conventions: bool = False,
+) -> dict:
+    """One offered QoS profile as rosbag2 v9 writes it (policy names lower case, durations sec/nsec)."""
+    return {
+        "history": history,
+        "depth": int(depth),
+        "reliability": reliability,
+        "durability": durability,
+        "deadline": dict(deadline or INFINITE),
+        "lifespan": dict(lifespan or INFINITE),
+        "liveliness": liveliness,
+        "liveliness_lease_duration": dict(liveliness_lease_duration or INFINITE),
+        "avoid_ros_namespace_conventions": bool(avoid_ros_namespace_conventions),
+    }
+
+
+def dump_qos(profiles: list[dict]) -> str:
+    """The ``offered_qos_profiles`` channel-metadata string: the v9 YAML list."""
+    return yaml.safe_dump(list(profiles), sort_keys=False, default_flow_style=False).strip() if profiles else ""
+
+
+def parse_qos(text: str | list | None) -> list[dict]:
+    if not text:
+        return []
+    return list(yaml.safe_load(text)) if isinstance(text, str) else list(text)
+
+
+@dataclasses.dataclass
+class TopicInfo:
+    name: str
+    type: str
+    serialization_format: str = "cdr"
+    offered_qos_profiles: list = dataclasses.field(default_factory=list)
+    type_description_hash: str = ""
+    channel_id: int = 0
+    message_count: int = 0
+
+
+class _Unbuffered(io.RawIOBase):
+    """A write-only file whose every write goes straight to the OS (the mcap Writer buffers nothing then)."""
+
+    def __init__(self, path: pathlib.Path):
+        self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+        self._pos = 0
+
+    def writable(self):
+        return True
+
+    def write(self, data) -> int:
+        view = memoryview(data).cast("B")
+        while view:
+            n = os.write(self._fd, view)
+            view = view[n:]
+            self._pos += n
+        return len(data)
+
+    def tell(self) -> int:
+        return self._pos
+
+    def flush(self):
+        pass
+
+    def fsync(self):
+        os.fsync(self._fd)
+
+    def close(self):
+        if not self.closed:
+            os.close(self._fd)
+        super().close()
+
+
+class _Stream:
+    """Duck-typed stream for mcap.Writer (not a RawIOBase, so the Writer does not wrap it in a buffer)."""
+
+    def __init__(self, raw: _Unbuffered):
+        self.raw = raw
+
+    def write(self, data):
+        return self.raw.write(data)
+
+    def tell(self):
+        return self.raw.tell()
+
+    def flush(self):
+        pass
+
+
+def _write_yaml_atomically(path: pathlib.Path, data: Any):
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=False))
+    os.replace(tmp, path)
+
+
+def bag_metadata(
+    *,
+    file_name: str,
+    topics: list[TopicInfo],
+    start_ns: int,
+    end_ns: int,
+    compression: str,
+    custom_data: dict | None,
+    ros_distro: str = ROS_DISTRO,
+) -> dict:
+    """The ``rosbag2_bagfile_information`` mapping (version 9)."""
+    count = sum(t.message_count for t in topics)
+    if count == 0:
+        start_ns = end_ns = 0
+    duration = max(0, end_ns - start_ns)
+    return {
+        "version": ROSBAG2_VERSION,
+        "storage_identifier": "mcap",
+        "duration": {"nanoseconds": duration},
+        "starting_time": {"nanoseconds_since_epoch": start_ns},
+        "message_count": count,
+        "topics_with_message_count": [
+            {
+                "topic_metadata": {
+                    "name": t.name,
+                    "type": t.type,
+                    "serialization_format": t.serialization_format,
+                    "offered_qos_profiles": list(t.offered_qos_profiles),
+                    "type_description_hash": t.type_description_hash,
+                },
+                "message_count": t.message_count,
+            }
+            for t in topics
+        ],
+        # per-chunk compression inside the MCAP file ("storage" compression) is not rosbag2 file compression
+        "compression_format": "",
+        "compression_mode": "",
+        "relative_file_paths": [file_name],
+        "files": [
+            {
+                "path": file_name,
+                "starting_time": {"nanoseconds_since_epoch": start_ns},
+                "duration": {"nanoseconds": duration},
+                "message_count": count,
+            }
+        ],
+        "custom_data": dict(custom_data) if custom_data else None,
+        "ros_distro": ros_distro,
+    }
+
+
+_COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE, "": CompressionType.NONE}
+
+
+class BagWriter:
+    """Write a rosbag2 bag directory; thread-safe. Use as a context manager or call ``close()``.
+
+    ``path`` must not exist or be an empty directory. ``custom_data`` (str -> str) lands in metadata.yaml.
+    """
+
+    def __init__(
+        self,
+        path,
+        *,
+        chunk_size: int = 1 << 20,
+        chunk_interval: float = 1.0,
+        compression: str = "zstd",
+        custom_data: dict | None = None,
+        fsync: bool = False,
+        clock=time.monotonic,
+    ):
+        self.path = pathlib.Path(path)
+        if self.path.exists() and (not self.path.is_dir() or any(self.path.iterdir())):
+            raise FileExistsError(f"bag directory {self.path} exists and is not empty")
+        self.path.mkdir(parents=True, exist_ok=True)
+        self.file_name = f"{self.path.name}_0.mcap"
+        self.mcap_path = self.path / self.file_name
+        self.metadata_path = self.path / METADATA_FILE
+        self.chunk_size = int(chunk_size)
+        self.chunk_interval = float(chunk_interval)
+        self.compression = "" if compression in ("none", "") else compression
+        self.custom_data = {str(k): str(v) for k, v in (custom_data or {}).items()}
+        self._fsync = fsync
+        self._clock = clock
+        self._lock = threading.RLock()
+        self._raw = _Unbuffered(self.mcap_path)
+        self._writer = McapWriter(
+            _Stream(self._raw),
+            chunk_size=1 << 62,  # chunks are closed here (size and age), never by the library
+            compression=_COMPRESSION[compression],
+            index_types=IndexType.ALL,
+            repeat_channels=True,
+            repeat_schemas=True,
+            use_chunking=True,
+            use_statistics=True,
+            use_summary_offsets=True,
+            enable_crcs=True,
+        )
+        self._writer.start(profile="ros2", library=LIBRARY)
+        self._schemas: dict[str, int] = {}
+        self.topics: dict[str, TopicInfo] = {}
+        self._sequence: dict[str, int] = {}
+        self._chunk_bytes = 0
+        self._chunk_opened = None
+        self._start_ns = None
+        self._end_ns = 0
+        self._flushed_counts: dict[str, int] = {}
+        self._flushed_range = (0, 0)
+        self.closed = False
+        self.chunks_written = 0
+        self._write_metadata_file(flushed=True)
+
+    # --- topics and messages -------------------------------------------------------------------
+    def add_topic(
+        self,
+        name: str,
+        type_name: str,
+        *,
+        offered_qos_profiles: list[dict] | None = None,
+        serialization_format: str = "cdr",
+        type_hash: str | None = None,
+        definition: str | None = None,
+    ) -> TopicInfo:
+        """Register a topic (once); its schema is registered with the first topic of its type."""
+        with self._lock:
+            self._check_open()
+            if name in self.topics:
+                return self.topics[name]
+            type_name = ros_types.normalize(type_name)
+            if type_name not in self._schemas:
+                text = definition if definition is not None else ros_types.message_definition(type_name)
+                self._schemas[type_name] = self._writer.register_schema(type_name, "ros2msg", text.encode())
+            if type_hash is None:
+                try:
+                    type_hash = ros_types.type_hash(type_name)
+                except ros_types.UnknownTypeError:
+                    type_hash = ""
+            profiles = list(offered_qos_profiles) if offered_qos_profiles is not None else [qos_profile()]
+            channel_id = self._writer.register_channel(
+                topic=name,
+                message_encoding=serialization_format,
+                schema_id=self._schemas[type_name],
+                metadata={"offered_qos_profiles": dump_qos(profiles), "topic_type_hash": type_hash},
+            )
+            info = TopicInfo(name, type_name, serialization_format, profiles, type_hash, channel_id)
+            self.topics[name] = info
+            self._sequence[name] = 0
+            return info
+
+    def write(self, topic: str, data: bytes, log_time: int, publish_time: int | None = None, sequence=None):
+        """Append one serialized message to ``topic`` (registered with ``add_topic``); times in ns."""
+        with self._lock:
+            self._check_open()
+            info = self.topics[topic]
+            log_time = int(log_time)
+            self._sequence[topic] += 1
+            self._writer.add_message(
+                channel_id=info.channel_id,
+                log_time=log_time,
+                data=bytes(data),
+                publish_time=int(log_time if publish_time is None else publish_time),
+                sequence=int(self._sequence[topic] if sequence is None else sequence) & 0xFFFFFFFF,
+            )
+            info.message_count += 1
+            self._start_ns = log_time if self._start_ns is None else min(self._start_ns, log_time)
+            self._end_ns = max(self._end_ns, log_time)
+            if self._chunk_opened is None:
+                self._chunk_opened = self._clock()
+            self._chunk_bytes += len(data) + 31
+            if self._chunk_bytes >= self.chunk_size:
+                self._flush_locked()
+            elif self._clock() - self._chunk_opened >= self.chunk_interval:
+                self._flush_locked()
+
+    def maybe_flush(self):
+        """Close the open chunk if it is older than ``chunk_interval`` (call periodically when idle)."""
+        with self._lock:
+            if not self.closed and self._chunk_opened is not None:
+                if self._clock() - self._chunk_opened >= self.chunk_interval:
+                    self._flush_locked()
+
+    def flush(self):
+        """Close the open chunk now: it and its indexes reach the OS, and metadata.yaml is updated."""
+        with self._lock:
+            if not self.closed:
+                self._flush_locked()
+
+    @property
+    def message_count(self) -> int:
+        return sum(t.message_count for t in self.topics.values())
+
+    def close(self):
+        """Write the last chunk, the rosbag2 metadata record, the summary and footer, and metadata.yaml."""
+        with self._lock:
+            if self.closed:
+                return
+            self._flush_locked()
+            meta = self._metadata(flushed=False)
+            self._writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(meta, sort_keys=False)})
+            self._writer.finish()
+            if self._fsync:
+                self._raw.fsync()
+            self._raw.close()
+            self.closed = True
+            _write_yaml_atomically(self.metadata_path, {"rosbag2_bagfile_information": meta})
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # --- internals -----------------------------------------------------------------------------
+    def _check_open(self):
+        if self.closed:
+            raise ValueError(f"bag {self.path} is closed")
+
+    def _flush_locked(self):
+        if self._chunk_opened is not None:
+            self._writer.flush()  # finalises the chunk and writes its message indexes (straight to the OS)
+            self.chunks_written += 1
+            if self._fsync:
+                self._raw.fsync()
+            self._chunk_opened = None
+            self._chunk_bytes = 0
+        self._flushed_counts = {name: t.message_count for name, t in self.topics.items()}
+        self._flushed_range = (self._start_ns or 0, self._end_ns)
+        self._write_metadata_file(flushed=True)
+
+    def _metadata(self, flushed: bool) -> dict:
+        if flushed:
+            topics = [dataclasses.replace(t, message_count=self._flushed_counts.get(n, 0)) for n, t in self.topics.items()]
+            start, end = self._flushed_range
+        else:
+            topics = list(self.topics.values())
+            start, end = self._start_ns or 0, self._end_ns
+        return bag_metadata(
+            file_name=self.file_name,
+            topics=topics,
+            start_ns=start,
+            end_ns=end,
+            compression=self.compression,
+            custom_data=self.custom_data,
+        )
+
+    def _write_metadata_file(self, flushed: bool):
+        _write_yaml_atomically(self.metadata_path, {"rosbag2_bagfile_information": self._metadata(flushed)})
+
+
+# --------------------------------------------------------------------------------------------------
+# reading what survived, and repair
+# --------------------------------------------------------------------------------------------------
+@dataclasses.dataclass
+class Salvage:
+    """What a tolerant scan of an MCAP file found."""
+
+    header: Header | None = None
+    schemas: dict = dataclasses.field(default_factory=dict)  # id -> Schema
+    channels: dict = dataclasses.field(default_factory=dict)  # id -> Channel
+    messages: list = dataclasses.field(default_factory=list)  # Message records, file order
+    metadata: list = dataclasses.field(default_factory=list)  # Metadata records
+    chunks: int = 0
+    complete: bool = False  # the file ends with a footer
+    error: str | None = None  # why the scan stopped early, if it did
+
+
+def salvage(mcap_path) -> Salvage:
+    """Read every record of an MCAP file up to the first that is cut short or damaged (chunk CRCs checked)."""
+    out = Salvage()
+    with open(mcap_path, "rb") as fh:
+        reader = StreamReader(fh, emit_chunks=True, validate_crcs=False)
+        try:
+            for record in reader.records:
+                records = [record]
+                if isinstance(record, Chunk):
+                    records = breakup_chunk(record, validate_crc=True)  # raises on a damaged chunk
+                    out.chunks += 1
+                for rec in records:
+                    if isinstance(rec, Header):
+                        out.header = rec
+                    elif isinstance(rec, Schema):
+                        out.schemas[rec.id] = rec
+                    elif isinstance(rec, Channel):
+                        out.channels[rec.id] = rec
+                    elif isinstance(rec, Message):
+                        out.messages.append(rec)
+                    elif isinstance(rec, Metadata):
+                        out.metadata.append(rec)
+                    elif isinstance(rec, Footer):
+                        out.complete = True
+        except Exception as exc:  # any damage ends the scan; what was read before it is kept
+            out.error = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+    return out
+
+
+@dataclasses.dataclass
+class RepairReport:
+    bag: pathlib.Path
+    mcap: pathlib.Path
+    messages: int
+    chunks_read: int
+    was_complete: bool
+    stopped_because: str | None
+    backup: pathlib.Path | None
+
+    def __str__(self):
+        state = "was complete (re-indexed)" if self.was_complete else f"was cut short ({self.stopped_because})"
+        lines = [
+            f"{self.mcap}: {state}",
+            f"  recovered {self.messages} messages from {self.chunks_read} complete chunks",
+            f"  rewrote {self.mcap.name} (summary, indexes, footer) and {METADATA_FILE}",
+        ]
+        if self.backup:
+            lines.append(f"  the original file is kept as {self.backup}")
+        return "\n".join(lines)
+
+
+def find_mcap(bag) -> pathlib.Path:
+    """The MCAP file of a bag directory (from metadata.yaml when readable), or ``bag`` if it is a file."""
+    bag = pathlib.Path(bag)
+    if not bag.exists():
+        raise FileNotFoundError(f"{bag}: no such bag (a directory with metadata.yaml and an .mcap file)")
+    if bag.is_file():
+        return bag
+    meta = bag / METADATA_FILE
+    if meta.is_file():
+        try:
+            info = yaml.safe_load(meta.read_text())["rosbag2_bagfile_information"]
+            for rel in info.get("relative_file_paths") or []:
+                if (bag / rel).is_file():
+                    return bag / rel
+        except Exception:  # noqa: BLE001 - a damaged metadata.yaml is what repair is for
+            pass
+    found = sorted(bag.glob("*.mcap"))
+    if not found:
+        raise FileNotFoundError(f"no .mcap file in {bag}")
+    return found[0]
+
+
+def repair(bag, *, backup: bool = True, compression: str = "zstd") -> RepairReport:
+    """Rebuild a bag's MCAP file from its readable chunks and rewrite its metadata.yaml.
+
+    Works on a bag cut short (killed recorder: no summary, no footer, maybe a half-written chunk) and on a
+    complete one (then it just re-indexes). The original file is kept as ``<name>.orig`` unless
+    ``backup=False``. Message data, times, sequence numbers, schemas, channel metadata and the custom data
+    of metadata.yaml are preserved; the rosbag2 metadata record is regenerated.
+    """
+    bag = pathlib.Path(bag)
+    mcap_path = find_mcap(bag)
+    bag_dir = mcap_path.parent if bag.is_file() else bag
+    found = salvage(mcap_path)
+    if found.header is None:
+        raise ValueError(f"{mcap_path}: not an MCAP file or nothing readable ({found.error})")
+    custom = {}
+    old_meta = bag_dir / METADATA_FILE
+    if old_meta.is_file():
+        try:
+            custom = yaml.safe_load(old_meta.read_text())["rosbag2_bagfile_information"].get("custom_data") or {}
+        except Exception:  # noqa: BLE001
+            custom = {}
+    tmp = mcap_path.with_name(mcap_path.name + ".repairing")
+    if tmp.exists():
+        tmp.unlink()
+    writer = McapWriter(str(tmp), compression=_COMPRESSION[compression])
+    writer.start(profile=found.header.profile or "ros2", library=found.header.library or LIBRARY)
+    schema_ids, channel_ids, topics = {}, {}, {}
+    for sid, schema in sorted(found.schemas.items()):
+        schema_ids[sid] = writer.register_schema(schema.name, schema.encoding, schema.data)
+    for cid, ch in sorted(found.channels.items()):
+        channel_ids[cid] = writer.register_channel(ch.topic, ch.message_encoding, schema_ids.get(ch.schema_id, 0), ch.metadata)
+        schema = found.schemas.get(ch.schema_id)
+        topics[cid] = TopicInfo(
+            name=ch.topic,
+            type=schema.name if schema else "",
+            serialization_format=ch.message_encoding,
+            offered_qos_profiles=parse_qos(ch.metadata.get("offered_qos_profiles")),
+            type_description_hash=ch.metadata.get("topic_type_hash", ""),
+            channel_id=channel_ids[cid],
+        )
+    start, end = None, 0
+    for m in found.messages:
+        if m.channel_id not in channel_ids:
+            continue
+        writer.add_message(channel_ids[m.channel_id], m.log_time, m.data, m.publish_time, m.sequence)
+        topics[m.channel_id].message_count += 1
+        start = m.log_time if start is None else min(start, m.log_time)
+        end = max(end, m.log_time)
+    meta = bag_metadata(
+        file_name=mcap_path.name,
+        topics=list(topics.values()),
+        start_ns=start or 0,
+        end_ns=end,
+        compression=compression,
+        custom_data=custom,
+    )
+    for rec in found.metadata:
+        if rec.name != "rosbag2":
+            writer.add_metadata(rec.name, rec.metadata)
+    writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(meta, sort_keys=False)})
+    writer.finish()
+    backup_path = None
+    if backup:
+        backup_path = mcap_path.with_name(mcap_path.name + ".orig")
+        os.replace(mcap_path, backup_path)
+    os.replace(tmp, mcap_path)
+    _write_yaml_atomically(bag_dir / METADATA_FILE, {"rosbag2_bagfile_information": meta})
+    return RepairReport(
+        bag=bag_dir,
+        mcap=mcap_path,
+        messages=sum(t.message_count for t in topics.values()),
+        chunks_read=found.chunks,
+        was_complete=found.complete,
+        stopped_because=found.error,
+        backup=backup_path,
+    )
