@@ -38,6 +38,7 @@ setup(
         "console_scripts": [
             "twm = twm_tools.cli:main",
             "twm_recorder = twm_tools.recorder:main",
+            "twm_replay = twm_tools.replay:main",
         ],
     },
 )

@@ -93,7 +93,7 @@ class Bag:
         """Raw messages in log-time order, optionally only ``topics`` and log times in [start_ns, end_ns)."""
         topics = list(topics) if topics is not None else None
         for schema, channel, message in self._reader.iter_messages(
-            topics=topics, start_time=start_ns, end_time=end_ns, log_time_order=True
+            topics=topics, starting_at=start_ns, ending_before=end_ns, log_time_order=True
         ):
             yield RawMessage(
                 channel.topic, schema.name if schema else "", message.log_time, message.publish_time,
