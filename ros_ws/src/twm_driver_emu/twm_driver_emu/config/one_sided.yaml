@@ -1,0 +1,103 @@
+# Driver configuration for the one-sided prototype (thesis 3.1.3): symmetric bimorph stator, one lower sector
+# used as the sensor electrode, 0.150-0.180 in rotors. Same electronics as usr60.yaml (thesis 4.3: tested at
+# 150 Vp "to maintain consistency with the USR60 tests"); frequencies and calibration differ.
+# Units are in every key. "model": measured on the twm_model motor model (ideal-wave steady state, no load,
+# 150 Vp, 30 degC, default rotor 0.170); "judgement": an engineering choice.
+schema: twm-driver-config/1
+preset: one_sided
+description: >-
+  Shinsei-style driver for the one-sided prototype: 24 V supply, 150 V peak, start-up sweep from 33.8 kHz.
+sensor_electrode: true
+
+# The thesis gives no lowest stable frequency for these rotors (4.3: "the contact instability remained in
+# check" at 31.2 kHz with the 0.170 in rotor): the floor is the resonance estimate plus the margin.
+default_rotor: "0.170"
+rotors:
+  "0.150": {}
+  "0.160": {}
+  "0.170": {}
+  "0.180": {}
+
+frequency:
+  band_hz: [29000.0, 34000.0]      # the motor preset's drive band
+  start_hz: 33800.0                # judgement: well above resonance, inside the band
+  sweep_rate_hz_per_s: 2000.0      # judgement: 33.8 -> 31 kHz in ~2 s
+  slew_hz_per_s: 4000.0            # judgement: the VCO's rate limit for the tracking loops
+  temp_coeff_per_k: -5.0e-4        # the motor preset's placeholder (3.2.1: "more temperature dependent")
+  reference_temperature_c: 30.0    # thesis: the motors were characterised at 30 degC
+  nominal_resonance_hz: 29700.0    # model: pull-out frequency at 150 Vp, 30 degC, no load
+  floor_margin_hz: 400.0           # judgement: no squeal limit known, keep clear
+  default_fixed_hz: 31400.0        # thesis 4.3: 31.4 kHz
+
+output:
+  rated_voltage_rms: 100.0         # thesis 4.1: factory specification 100 V rms (141 V peak)
+  voltage_peak: 150.0              # thesis 4.1: the Shinsei driver measured 5-10 % higher: 150 V peak
+  voltage_limit_peak: 160.0        # judgement: 13 % headroom above rated
+  min_voltage_peak: 30.0
+  amplitude_slew_v_per_s: 1500.0
+  phase_slew_rad_per_s: 30.0
+  min_phase_rad: 0.15
+  current_limit_a: 1.5             # judgement: ~3x the capacitive current at 150 Vp, 44 kHz
+  current_trip_a: 3.0
+  output_resistance_ohm: 3.0
+
+supply:
+  voltage_v: 24.0
+  internal_resistance_ohm: 0.3
+  current_limit_a: 3.0
+  efficiency: 0.85
+  quiescent_power_w: 2.0
+  boost_gain: 6.9                  # 24 V bus -> 165 V peak at full modulation
+  undervoltage_warn_fraction: 0.9
+  undervoltage_trip_fraction: 0.5
+  undervoltage_release_fraction: 0.6
+
+tracking:
+  # model: no-load speed against sensor amplitude at 150 Vp, 30 degC, frequencies 34 -> 30.2 kHz
+  calibration_speed_rad_s: [0.0, 0.40, 1.91, 4.53, 7.11, 10.77, 13.83, 19.27, 32.25]
+  calibration_sensor_v: [0.0, 2.19, 4.79, 8.33, 12.18, 19.40, 25.64, 36.97, 63.91]
+  # judgement (placeholder): speed against drive voltage at the rated frequency
+  calibration_voltage_v: [0.0, 40.0, 80.0, 100.0, 110.0, 125.0, 140.0, 150.0, 150.0]
+  rated_speed_rad_s: 10.77         # model: at 31.4 kHz, 150 Vp, 30 degC
+  stop_below_rad_s: 0.05
+  amplitude_gain_hz_per_s: 3000.0
+  sweep_done_fraction: 1.0
+  sensor_filter_s: 0.02
+  noisy_filter_s: 0.2
+  noisy_gain_factor: 0.3
+  phase_shift_target_rad: -0.3
+  phase_gain_hz_per_s_per_rad: 3000.0
+
+speed_loop:
+  encoder_counts_per_rev: 16384
+  speed_filter_s: 0.02
+  kp_frequency_hz: 20.0
+  ki_frequency_hz: 300.0
+  kp_phase_rad: 0.02
+  ki_phase_rad: 0.5
+  kp_amplitude_v: 1.0
+  ki_amplitude_v: 15.0
+
+protection:
+  pullout_gain_fraction: 0.5
+  pullout_window_s: 0.5
+  pullout_hysteresis_hz: 20.0
+  max_pullouts: 5
+  pullout_period_s: 60.0
+  temperature_warn_c: 60.0
+  temperature_limit_c: 75.0
+  temperature_hysteresis_k: 5.0
+  derate_min_fraction: 0.5
+  stall_speed_rad_s: 0.3
+  stall_time_s: 1.0
+  stall_amplitude_fraction: 0.6
+  sensor_open_ratio: 0.004           # the sector sensor gives only ~2 V at the start frequency
+  sensor_open_time_s: 0.05
+  sensor_open_noise_v: 0.02
+  noise_warn_fraction: 0.03
+  phase_loss_ratio: 0.3
+  phase_loss_time_s: 0.05
+  min_check_voltage_fraction: 0.3
+  reversal_speed_rad_s: 0.5
+  reversal_max_wait_s: 0.3
+  feedback_timeout_s: 0.2

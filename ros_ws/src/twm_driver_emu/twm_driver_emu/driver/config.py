@@ -1,0 +1,239 @@
+"""Per-motor driver configuration: the data files ``twm_driver_emu/config/<preset>.yaml``.
+
+A configuration is what a drive-electronics designer fixes for one motor type: output limits and slew
+rates, the supply, the start and floor frequencies, the factory calibration of the sensor-electrode
+amplitude against speed, loop gains and protection thresholds. Every leaf is addressable by a dotted name
+``section.key`` (``tracking.amplitude_gain_hz_per_s``), which is also the driver node's parameter name, so any
+value can be overridden at start-up or changed at run time (:meth:`DriverConfig.with_overrides`).
+
+Nothing here is motor physics: the numbers are settings and calibrations of the electronics, some of them
+measured on the motor model at nominal conditions (each file says which and how).
+"""
+
+import dataclasses
+import math
+import pathlib
+from dataclasses import dataclass, field
+
+import yaml
+
+CONFIG_DIR = pathlib.Path(__file__).resolve().parents[1] / "config"
+SCHEMA = "twm-driver-config/1"
+
+
+@dataclass(frozen=True)
+class FrequencyConfig:
+    band_hz: tuple = (38500.0, 45000.0)  # the motor preset's allowed drive band [Hz]
+    start_hz: float = 44000.0  # start-up and pull-out-recovery frequency, above resonance [Hz]
+    sweep_rate_hz_per_s: float = 2000.0  # start-up sweep rate [Hz/s]
+    slew_hz_per_s: float = 4000.0  # rate limit of the tracking loops [Hz/s]
+    temp_coeff_per_k: float = -4.0e-4  # thermal compensation of floor and resonance estimate [1/K]
+    reference_temperature_c: float = 30.0  # temperature the frequencies below refer to [degC]
+    nominal_resonance_hz: float = 39200.0  # pull-out (jump-down) frequency at the reference temperature [Hz]
+    floor_margin_hz: float = 150.0  # floor above the resonance estimate [Hz]
+    default_fixed_hz: float = 40800.0  # fixed frequency when a command gives none [Hz]
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    rated_voltage_rms: float = 100.0  # nameplate drive voltage [V rms]
+    voltage_peak: float = 150.0  # working output amplitude [V peak] (measured 5-10 % above rated, 4.1)
+    voltage_limit_peak: float = 160.0  # largest amplitude the stage can be commanded to [V peak]
+    min_voltage_peak: float = 20.0  # smallest amplitude the speed-via-amplitude loop uses [V peak]
+    amplitude_slew_v_per_s: float = 1500.0  # [V/s]
+    phase_slew_rad_per_s: float = 30.0  # [rad/s]
+    min_phase_rad: float = 0.15  # smallest |phase_b| the speed-via-phase loop uses [rad]
+    current_limit_a: float = 1.5  # peak phase current where the stage folds back [A]
+    current_trip_a: float = 3.0  # peak phase current that trips the amplifier [A]
+    output_resistance_ohm: float = 3.0  # output stage + transformer winding resistance (losses) [ohm]
+
+
+@dataclass(frozen=True)
+class SupplyConfig:
+    voltage_v: float = 24.0  # nominal DC supply [V]
+    internal_resistance_ohm: float = 0.3  # supply + wiring [ohm]
+    current_limit_a: float = 3.0  # supply current limit [A]
+    efficiency: float = 0.85  # amplifier efficiency [-]
+    quiescent_power_w: float = 2.0  # logic, oscillator, gate drive [W]
+    boost_gain: float = 6.9  # peak output volts per bus volt at full modulation [-]
+    undervoltage_warn_fraction: float = 0.9  # bus below this fraction of nominal: SUPPLY_SAG warning
+    undervoltage_trip_fraction: float = 0.5  # below this: undervoltage lockout (output off)
+    undervoltage_release_fraction: float = 0.6  # lockout releases above this
+
+
+@dataclass(frozen=True)
+class TrackingConfig:
+    # Factory calibration: no-load speed [rad/s] against sensor amplitude [V peak] at output.voltage_peak and
+    # the reference temperature; speed_setpoint maps to the amplitude target through it.
+    calibration_speed_rad_s: tuple = (0.0, 10.0, 20.0, 30.0)
+    calibration_sensor_v: tuple = (0.0, 35.0, 62.0, 93.0)
+    # Open-loop speed -> voltage calibration for phase lock and fixed frequency (at the rated frequency).
+    calibration_voltage_v: tuple = (0.0, 60.0, 110.0, 150.0)
+    rated_speed_rad_s: float = 25.0  # speed at the rated sensor amplitude [rad/s]
+    stop_below_rad_s: float = 0.05  # setpoints below this idle the output (motor holds by friction)
+    amplitude_gain_hz_per_s: float = 3000.0  # integral gain of the amplitude hold per unit relative error
+    sweep_done_fraction: float = 1.0  # sweep ends when sensor amplitude >= this x target
+    sensor_filter_s: float = 0.02  # sensor low-pass time constant [s]
+    noisy_filter_s: float = 0.2  # time constant when the sensor is flagged noisy [s]
+    noisy_gain_factor: float = 0.3  # amplitude/phase loop gain factor when noisy
+    phase_shift_target_rad: float = -0.3  # phase-lock target: sensor phase minus its value at start_hz [rad]
+    phase_gain_hz_per_s_per_rad: float = 3000.0  # integral gain of the phase lock [Hz/s per rad]
+
+
+@dataclass(frozen=True)
+class SpeedLoopConfig:
+    encoder_counts_per_rev: int = 16384  # quadrature counts per revolution
+    speed_filter_s: float = 0.02  # speed low-pass time constant [s]
+    kp_frequency_hz: float = 20.0  # [Hz per rad/s]
+    ki_frequency_hz: float = 300.0  # [Hz per rad/s per s]
+    kp_phase_rad: float = 0.02  # [rad per rad/s]
+    ki_phase_rad: float = 0.5  # [rad per rad/s per s]
+    kp_amplitude_v: float = 1.0  # [V per rad/s] (sensor V under amplitude hold, drive V otherwise)
+    ki_amplitude_v: float = 15.0  # [V per rad/s per s]
+
+
+@dataclass(frozen=True)
+class ProtectionConfig:
+    pullout_gain_fraction: float = 0.5  # pull-out when sensor/drive gain falls below this x its recent peak
+    pullout_window_s: float = 0.5  # window of that peak [s]
+    pullout_hysteresis_hz: float = 20.0  # the peak only counts at frequencies above f - this [Hz]
+    max_pullouts: int = 5  # more pull-outs than this within pullout_period_s: FAULT
+    pullout_period_s: float = 60.0
+    temperature_warn_c: float = 60.0  # derating starts [degC]
+    temperature_limit_c: float = 75.0  # shutdown [degC]
+    temperature_hysteresis_k: float = 5.0  # restart below limit - hysteresis [K]
+    derate_min_fraction: float = 0.5  # target fraction just below the limit [-]
+    stall_speed_rad_s: float = 0.3  # encoder: |speed| below this while driven counts as stalled
+    stall_time_s: float = 1.0  # stall must last this long [s]
+    stall_amplitude_fraction: float = 0.6  # no encoder: at the floor with amplitude below this x target
+    sensor_open_ratio: float = 0.01  # sensor V per drive V below this: sensor disconnected
+    sensor_open_time_s: float = 0.05
+    sensor_open_noise_v: float = 0.02  # pick-up an open sensor input reads [V rms]
+    noise_warn_fraction: float = 0.03  # sensor noise std above this x amplitude: SENSOR_NOISY
+    phase_loss_ratio: float = 0.3  # admittance of one phase below this x the other's: PHASE_LOST
+    phase_loss_time_s: float = 0.05
+    min_check_voltage_fraction: float = 0.3  # sensor/phase checks need drive above this x voltage_peak
+    reversal_speed_rad_s: float = 0.5  # encoder: reversal waits for |speed| below this at zero output
+    reversal_max_wait_s: float = 0.3  # ... or at most this long [s]
+    feedback_timeout_s: float = 0.2  # the node turns the output off without feedback for this long [s]
+
+
+@dataclass(frozen=True)
+class DriverConfig:
+    preset: str = "usr60"
+    description: str = ""
+    sensor_electrode: bool = True
+    rotor: str = ""
+    # rotor name -> {"lowest_stable_hz": Hz, "<section.key>": override, ...}: rotor-specific settings
+    rotors: dict = field(default_factory=dict)
+    frequency: FrequencyConfig = field(default_factory=FrequencyConfig)
+    output: OutputConfig = field(default_factory=OutputConfig)
+    supply: SupplyConfig = field(default_factory=SupplyConfig)
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    speed_loop: SpeedLoopConfig = field(default_factory=SpeedLoopConfig)
+    protection: ProtectionConfig = field(default_factory=ProtectionConfig)
+
+    SECTIONS = ("frequency", "output", "supply", "tracking", "speed_loop", "protection")
+
+    @property
+    def lowest_stable_hz(self):
+        """Lowest stable frequency of the selected rotor at the reference temperature [Hz] (0: none known)."""
+        return float((self.rotors.get(self.rotor) or {}).get("lowest_stable_hz") or 0.0)
+
+    def flat(self):
+        """Every tunable leaf as {"section.key": value} (tuples as lists), in file order."""
+        out = {}
+        for sec in self.SECTIONS:
+            for f in dataclasses.fields(getattr(self, sec)):
+                v = getattr(getattr(self, sec), f.name)
+                out[f"{sec}.{f.name}"] = list(v) if isinstance(v, tuple) else v
+        return out
+
+    def with_overrides(self, overrides):
+        """A copy with ``{"section.key": value}`` replaced (types coerced to the field's); unknown keys raise."""
+        sections = {sec: {} for sec in self.SECTIONS}
+        for key, value in overrides.items():
+            sec, _, name = key.partition(".")
+            if sec not in sections:
+                raise KeyError(f"unknown driver setting {key!r}")
+            current = getattr(self, sec)
+            if name not in {f.name for f in dataclasses.fields(current)}:
+                raise KeyError(f"unknown driver setting {key!r}")
+            sections[sec][name] = _coerce(getattr(current, name), value, key)
+        new = {sec: dataclasses.replace(getattr(self, sec), **vals) for sec, vals in sections.items() if vals}
+        cfg = dataclasses.replace(self, **new)
+        cfg.validate()
+        return cfg
+
+    def with_rotor(self, rotor):
+        """The configuration for ``rotor``: its lowest stable frequency and its overrides applied."""
+        rotor = rotor or self.rotor
+        if rotor not in self.rotors:
+            raise KeyError(f"preset {self.preset!r} has no rotor {rotor!r} (known: {sorted(self.rotors)})")
+        overrides = {k: v for k, v in (self.rotors[rotor] or {}).items() if k != "lowest_stable_hz"}
+        return dataclasses.replace(self, rotor=rotor).with_overrides(overrides)
+
+    def validate(self):
+        f, o, t = self.frequency, self.output, self.tracking
+        lo, hi = f.band_hz
+        if not lo < f.start_hz <= hi:
+            raise ValueError(f"frequency.start_hz {f.start_hz} outside the band {f.band_hz}")
+        if not 0.0 < o.voltage_peak <= o.voltage_limit_peak:
+            raise ValueError("output.voltage_peak must be in (0, voltage_limit_peak]")
+        n = len(t.calibration_speed_rad_s)
+        if n < 2 or len(t.calibration_sensor_v) != n or len(t.calibration_voltage_v) != n:
+            raise ValueError("tracking calibration lists need equal lengths >= 2")
+        if any(b <= a for a, b in zip(t.calibration_speed_rad_s, t.calibration_speed_rad_s[1:], strict=False)):
+            raise ValueError("tracking.calibration_speed_rad_s must increase")
+        for name in ("sweep_rate_hz_per_s", "slew_hz_per_s"):
+            if getattr(f, name) <= 0:
+                raise ValueError(f"frequency.{name} must be > 0")
+        if self.protection.temperature_warn_c >= self.protection.temperature_limit_c:
+            raise ValueError("protection.temperature_warn_c must be below temperature_limit_c")
+        return self
+
+
+def _coerce(current, value, key):
+    if isinstance(current, bool):
+        if not isinstance(value, bool):
+            raise TypeError(f"{key} must be a bool")
+        return value
+    if isinstance(current, int):
+        if isinstance(value, bool) or int(value) != value:
+            raise TypeError(f"{key} must be an integer")
+        return int(value)
+    if isinstance(current, float):
+        v = float(value)
+        if not math.isfinite(v):
+            raise ValueError(f"{key} must be finite")
+        return v
+    if isinstance(current, tuple):
+        return tuple(float(x) for x in value)
+    return value
+
+
+def available_presets():
+    return sorted(p.stem for p in CONFIG_DIR.glob("*.yaml"))
+
+
+def load_config(preset="usr60", rotor="", path=None):
+    """Load ``config/<preset>.yaml`` (or ``path``) into a validated :class:`DriverConfig`."""
+    path = pathlib.Path(path) if path else CONFIG_DIR / f"{preset}.yaml"
+    if not path.is_file():
+        raise FileNotFoundError(f"no driver configuration {path} (known presets: {available_presets()})")
+    data = yaml.safe_load(path.read_text())
+    if data.get("schema") != SCHEMA:
+        raise ValueError(f"{path}: schema must be {SCHEMA!r}")
+    rotors = {str(k): dict(v or {}) for k, v in (data.get("rotors") or {}).items()}
+    base = DriverConfig(
+        preset=data["preset"],
+        description=str(data.get("description", "")).strip(),
+        sensor_electrode=bool(data.get("sensor_electrode", True)),
+        rotor=str(data.get("default_rotor", "")),
+        rotors=rotors,
+    )
+    overrides = {}
+    for sec in DriverConfig.SECTIONS:
+        for key, value in (data.get(sec) or {}).items():
+            overrides[f"{sec}.{key}"] = value
+    return base.with_overrides(overrides).with_rotor(rotor)

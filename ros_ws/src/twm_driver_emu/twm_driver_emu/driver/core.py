@@ -1,0 +1,672 @@
+"""The driver: state machine and control laws of a Shinsei-style traveling-wave-motor driver.
+
+Pure logic, SI units, no ROS. The node calls :meth:`Driver.command` for each DriverCommand,
+:meth:`Driver.encoder_sample` / :meth:`Driver.temperature_sample` for the optional encoder and the motor's
+temperature sensor, and :meth:`Driver.update` once per ElectricalFeedback sample; ``update`` returns the
+output to apply (the DriveCommand, stamped with the feedback's time) and the status. Identical input
+sequences give identical outputs (the only randomness, injected sensor noise, is seeded).
+
+What it does is described in the package README ("Driver (twm_driver_emu)"); in short:
+
+* start-up: the output ramps up at ``frequency.start_hz`` (above resonance), dwells briefly (the sensor
+  phase there is the phase-lock reference), then the frequency sweeps down until the tracking target is
+  reached (state SWEEPING), and the tracking loop takes over (TRACKING);
+* tracking modes: amplitude hold (an integral loop moves the frequency to hold the sensor-electrode
+  amplitude at its target), phase lock (the same on the sensor phase shift from its start-frequency value),
+  fixed frequency (open loop, as the thesis's laboratory rack);
+* speed modes: open loop (the setpoint maps through the factory calibration onto the amplitude target, or
+  the drive voltage), or with the encoder a PI speed loop acting on frequency, phase difference or amplitude;
+* protections: frequency floor, pull-out detection and recovery, over-temperature derating and shutdown,
+  stall, command timeout, sensor/phase/supply/amplifier faults.
+"""
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+
+from .constants import STATE_NAMES, Fault, SpeedMode, State, TrackingMode, fault_names
+from .faults import FaultConditions
+from .output_stage import Applied, OutputStage, bus_voltage
+from .protections import Debounce, PulloutDetector, ResonanceEstimator, ThermalProtection
+from .signals import PI, Encoder, LowPass, PhasorLowPass, rate_limit, wrap
+
+NAN = math.nan
+#: Dwell at the start frequency once the output is up: settles the vibration, measures the phase reference [s].
+START_DWELL_S = 0.05
+#: The sensor noise estimate must stay above its threshold this long before SENSOR_NOISY is flagged [s].
+NOISE_CONFIRM_S = 0.3
+#: Faults that stop the output while latched.
+STOPPING = Fault.SENSOR_DISCONNECTED | Fault.PHASE_LOST | Fault.AMPLIFIER | Fault.STALL | Fault.PULLOUT
+
+
+@dataclass
+class Feedback:
+    """One ElectricalFeedback sample in SI units; ``t`` is its stamp [s]."""
+
+    t: float
+    sensor_available: bool = True
+    sensor_amplitude: float = NAN
+    sensor_phase: float = NAN
+    current_amplitude_a: float = 0.0
+    current_phase_a: float = 0.0
+    current_amplitude_b: float = 0.0
+    current_phase_b: float = 0.0
+    input_power: float = 0.0
+
+
+@dataclass
+class Command:
+    """One DriverCommand; ``t`` is its stamp (or arrival time) [s]."""
+
+    t: float
+    enable: bool = False
+    direction: int = 1
+    speed_setpoint: float = 0.0
+    tracking_mode: int = TrackingMode.AMPLITUDE_HOLD
+    speed_mode: int = SpeedMode.OPEN_LOOP
+    fixed_frequency: float = 0.0
+
+
+@dataclass
+class Status:
+    """DriverStatus fields plus what the diagnostics report."""
+
+    t: float
+    state: int
+    state_name: str
+    tracking_mode: int
+    speed_mode: int
+    frequency: float
+    amplitude_a: float
+    amplitude_b: float
+    phase_b: float
+    speed_setpoint: float
+    speed_measured: float
+    sensor_amplitude_target: float
+    sensor_amplitude: float
+    sensor_phase: float
+    resonance_estimate: float
+    frequency_floor: float
+    supply_voltage: float
+    supply_current: float
+    motor_temperature: float
+    fault_flags: int
+    active_faults: list
+    # diagnostics
+    level: int = 0  # 0 OK, 1 WARN, 2 ERROR
+    message: str = ""
+    notes: list = field(default_factory=list)
+    values: dict = field(default_factory=dict)
+
+
+class Run(Enum):
+    OFF = "off"
+    IDLE = "idle"
+    SWEEP = "sweep"
+    TRACK = "track"
+    REVERSE = "reverse"
+    RECOVER = "recover"
+
+
+def interp(x, xs, ys):
+    """Piecewise-linear interpolation, clamped at the ends."""
+    if x <= xs[0]:
+        return ys[0]
+    for i in range(1, len(xs)):
+        if x <= xs[i]:
+            w = (x - xs[i - 1]) / (xs[i] - xs[i - 1])
+            return ys[i - 1] + w * (ys[i] - ys[i - 1])
+    return ys[-1]
+
+
+class Driver:
+    """Emulated drive electronics for one motor (configuration :class:`~.config.DriverConfig`).
+
+    Parameters
+    ----------
+    config : DriverConfig
+    encoder : bool
+        Use the encoder input (:meth:`encoder_sample`): closed speed loops and encoder-based stall detection.
+    command_timeout : float
+        Output off (TIMEOUT) when no command is newer than this [s]; 0 disables the watchdog.
+    seed : int
+        Seed of the injected sensor noise.
+    """
+
+    def __init__(self, config, *, encoder=False, command_timeout=0.5, seed=0):
+        config.validate()
+        self.cfg = config
+        self.encoder_enabled = bool(encoder)
+        self.command_timeout = float(command_timeout)
+        self.faults = FaultConditions(seed, config.protection.sensor_open_noise_v)
+        self.stage = OutputStage(config)
+        self.encoder = Encoder(config.speed_loop.encoder_counts_per_rev, config.speed_loop.speed_filter_s)
+        self.sensor = PhasorLowPass(config.tracking.sensor_filter_s)
+        self.noise_var = LowPass(0.5)
+        self.prev_raw = NAN
+        self.resonance = ResonanceEstimator(config)
+        self.pullout = PulloutDetector(config)
+        self.thermal = ThermalProtection(config)
+        self.pi_f = PI(0.0, 0.0, 0.0, 1.0)
+        self.pi_phase = PI(0.0, 0.0, 0.0, 1.0)
+        self.pi_amp = PI(0.0, 0.0, 0.0, 1.0)
+        self.db_sensor = Debounce(config.protection.sensor_open_time_s)
+        self.db_phase = Debounce(config.protection.phase_loss_time_s)
+        self.db_stall = Debounce(config.protection.stall_time_s)
+        self.db_noise = Debounce(NOISE_CONFIRM_S)
+        self.low_gain_samples = 0
+        self.temperature = NAN
+        self.cmd = None
+        self.enable_edge = False
+        self.t = NAN
+        self.run = Run.OFF
+        self.direction = 1
+        self.f_cmd = config.frequency.start_hz
+        self.latched = Fault.NONE
+        self.uv_lockout = False
+        self.pullout_times = []
+        self.pullout_count = 0
+        self.phase_ref = NAN
+        self.phase_shift_at_reversal = 0.0
+        self.dwell = 0.0
+        self.reverse_step = ""
+        self.reverse_wait = 0.0
+        self.noisy = False
+        self.at_floor = False
+        self.target_unreached = False
+        self.modes = None
+        self.applied = Applied(False, 0.0, 0.0, config.frequency.start_hz, math.pi / 2)
+        self.apply_config(config)
+
+    # -- inputs ---------------------------------------------------------------------------------------------
+
+    def apply_config(self, config):
+        """Use a new configuration (run-time parameter change); the state is kept."""
+        config.validate()
+        self.cfg = config
+        p, sl = config.protection, config.speed_loop
+        for part in (self.stage, self.resonance, self.thermal):
+            part.cfg = config
+        self.pullout.fraction = p.pullout_gain_fraction
+        self.pullout.hysteresis = p.pullout_hysteresis_hz
+        self.pullout.peak.window = p.pullout_window_s
+        self.db_sensor.hold, self.db_phase.hold, self.db_stall.hold = (
+            p.sensor_open_time_s, p.phase_loss_time_s, p.stall_time_s)
+        self.encoder.resolution = 2.0 * math.pi / sl.encoder_counts_per_rev
+        self.encoder.filter.tau = sl.speed_filter_s
+        self.faults.open_noise_v = p.sensor_open_noise_v
+
+    def command(self, cmd):
+        if cmd.enable and (self.cmd is None or not self.cmd.enable):
+            self.enable_edge = True
+        self.cmd = cmd
+
+    def encoder_sample(self, t, position):
+        self.encoder.update(t, position)
+
+    def temperature_sample(self, t, celsius):
+        self.temperature = float(celsius)
+
+    def inject(self, kind, active, magnitude=0.0):
+        """An InjectFault request; returns (success, message). Clearing a fault also resets its latch."""
+        ok, message = self.faults.inject(kind, active, magnitude)
+        if ok and not active:
+            self.latched &= ~{0: Fault.SENSOR_DISCONNECTED, 3: Fault.PHASE_LOST, 4: Fault.AMPLIFIER}.get(
+                int(kind), Fault.NONE)
+            if int(kind) == 0:
+                self.db_sensor.reset()
+            if int(kind) == 3:
+                self.db_phase.reset()
+        return ok, message
+
+    # -- helpers --------------------------------------------------------------------------------------------
+
+    def _effective_modes(self, notes):
+        cmd, cfg = self.cmd, self.cfg
+        try:
+            tracking = TrackingMode(int(cmd.tracking_mode))
+        except ValueError:
+            notes.append(f"unknown tracking_mode {cmd.tracking_mode}: amplitude hold")
+            tracking = TrackingMode.AMPLITUDE_HOLD
+        try:
+            speed_mode = SpeedMode(int(cmd.speed_mode))
+        except ValueError:
+            notes.append(f"unknown speed_mode {cmd.speed_mode}: open loop")
+            speed_mode = SpeedMode.OPEN_LOOP
+        if not cfg.sensor_electrode and tracking is not TrackingMode.FIXED_FREQUENCY:
+            notes.append("no sensor electrode on this motor: fixed frequency")
+            tracking = TrackingMode.FIXED_FREQUENCY
+        if speed_mode is not SpeedMode.OPEN_LOOP:
+            if not self.encoder_enabled:
+                notes.append("closed speed modes need the encoder (parameter encoder): open loop")
+                speed_mode = SpeedMode.OPEN_LOOP
+            elif not math.isfinite(self.encoder.speed):
+                notes.append("no encoder samples yet: open loop")
+                speed_mode = SpeedMode.OPEN_LOOP
+        return tracking, speed_mode
+
+    def _fixed_frequency(self, notes):
+        f = self.cmd.fixed_frequency
+        lo, hi = self.cfg.frequency.band_hz
+        if not (math.isfinite(f) and lo <= f <= hi):
+            notes.append(f"fixed_frequency {f:g} Hz outside the band {lo:g}-{hi:g} Hz: "
+                         f"{self.cfg.frequency.default_fixed_hz:g} Hz")
+            f = self.cfg.frequency.default_fixed_hz
+        return f
+
+    def _start_sweep(self, run=Run.SWEEP):
+        self.run = run
+        self.f_cmd = self.cfg.frequency.start_hz
+        self.jump = True
+        self.dwell = 0.0
+        self.phase_ref = NAN
+        self.resonance.start_sweep()
+        self.pullout.reset()
+        self.target_unreached = False
+        self.db_stall.reset()
+
+    def _stop(self):
+        self.run = Run.OFF
+        self.stage.off()
+        self.pullout.reset()
+        self.db_stall.reset()
+        self.reverse_step = ""
+
+    def _on_pullout(self, t, f_po, temperature, notes):
+        p = self.cfg.protection
+        self.pullout_count += 1
+        self.pullout_times = [x for x in self.pullout_times if x > t - p.pullout_period_s] + [t]
+        self.resonance.pullout(f_po, temperature)
+        self.noise_var.reset()
+        notes.append(f"pull-out at {f_po:.0f} Hz: jumped to {self.cfg.frequency.start_hz:.0f} Hz, re-sweeping")
+        if len(self.pullout_times) > p.max_pullouts:
+            self.latched |= Fault.PULLOUT
+        self._start_sweep(Run.RECOVER)
+
+    def _enter_track(self, tracking, speed_mode, a_f, v_work):
+        self.resonance.end_sweep(self.temperature)
+        self.run = Run.TRACK
+        self._reset_loops(tracking, speed_mode, a_f, v_work)
+
+    def _reset_loops(self, tracking, speed_mode, a_f, v_work):
+        """Bumpless start of the speed loops from the present actuator values."""
+        self.pi_f.reset(self.f_cmd)
+        self.pi_phase.reset(abs(self.stage.phase) if self.stage.amplitude > 0 else math.pi / 2)
+        if tracking is TrackingMode.AMPLITUDE_HOLD:
+            self.pi_amp.reset(a_f if math.isfinite(a_f) else 0.0)
+        else:
+            self.pi_amp.reset(v_work)
+        self.modes = (tracking, speed_mode)
+
+    # -- the control step -----------------------------------------------------------------------------------
+
+    def update(self, fb):
+        """One control step on an ElectricalFeedback sample; returns (Applied, Status)."""
+        cfg = self.cfg
+        p, o, fc, tc, sl = cfg.protection, cfg.output, cfg.frequency, cfg.tracking, cfg.speed_loop
+        t = float(fb.t)
+        dt = 0.0 if not math.isfinite(self.t) else min(max(t - self.t, 0.0), 0.25)
+        self.t = t if not math.isfinite(self.t) else max(t, self.t)
+        notes = []
+        self.jump = False
+        m = self.faults.measure(fb)
+        prev = self.applied
+
+        # -- measurements -----------------------------------------------------------------------------------
+        raw_ok = m.sensor_available and math.isfinite(m.sensor_amplitude) and math.isfinite(m.sensor_phase)
+        a_f_prev = self.sensor.amplitude
+        if raw_ok:
+            # sensor noise from first differences while tracking (the output is steady then); the clip keeps
+            # steps of the signal itself from counting as noise
+            if math.isfinite(self.prev_raw) and dt > 0.0 and self.run is Run.TRACK:
+                d2 = 0.5 * (m.sensor_amplitude - self.prev_raw) ** 2
+                var = self.noise_var.value if math.isfinite(self.noise_var.value) else 0.0
+                ref = a_f_prev if math.isfinite(a_f_prev) else m.sensor_amplitude
+                self.noise_var.update(min(d2, 4.0 * var + (0.01 * ref) ** 2), dt)
+            self.prev_raw = m.sensor_amplitude
+        self.sensor.tau = tc.noisy_filter_s if self.noisy else tc.sensor_filter_s
+        self.sensor.update(m.sensor_amplitude, m.sensor_phase, dt)
+        a_f, ph_f = self.sensor.amplitude, self.sensor.phase
+        sigma = math.sqrt(self.noise_var.value) if math.isfinite(self.noise_var.value) else 0.0
+        if math.isfinite(a_f) and a_f > 1.0:
+            if self.db_noise.update(sigma > p.noise_warn_fraction * a_f, dt):
+                self.noisy = True
+            elif sigma < 0.5 * p.noise_warn_fraction * a_f:
+                self.noisy = False
+        gain_factor = tc.noisy_gain_factor if self.noisy else 1.0
+
+        v_prev = self.stage.amplitude  # what produced this feedback (before a lost phase is zeroed)
+        v_mean = 0.5 * (prev.amplitude_a + prev.amplitude_b) if prev.enable else 0.0
+        checking = prev.enable and v_prev >= p.min_check_voltage_fraction * o.voltage_peak
+        gain = a_f / v_mean if (checking and v_mean > 0.0 and math.isfinite(a_f)) else NAN
+        # unfiltered gain for the pull-out watch: a collapse must be seen at once, noise cannot fake a halving
+        raw_gain = m.sensor_amplitude / v_mean if (checking and v_mean > 0.0 and raw_ok) else NAN
+        v_bus, i_supply = bus_voltage(cfg, self.faults.supply_sag, m.input_power, m.current_a, m.current_b)
+        speed = self.encoder.speed if self.encoder_enabled else NAN
+        temperature = self.temperature
+        derate, shutdown = self.thermal.update(temperature)
+        floor = self.resonance.floor(temperature, cfg.lowest_stable_hz)
+
+        # -- enable edge resets latched faults (detected again if the cause persists) -------------------------
+        if self.enable_edge:
+            self.latched = Fault.NONE
+            self.db_sensor.reset()
+            self.db_phase.reset()
+            self.db_stall.reset()
+            self.pullout_times = []
+            self.enable_edge = False
+
+        # -- fault detection ------------------------------------------------------------------------------------
+        warn = Fault.NONE
+        if cfg.sensor_electrode:
+            open_cond = checking and (not raw_ok or m.sensor_amplitude < p.sensor_open_ratio * max(v_mean, 1e-9))
+            if self.db_sensor.update(open_cond, dt):
+                self.latched |= Fault.SENSOR_DISCONNECTED
+            if self.noisy:
+                warn |= Fault.SENSOR_NOISY
+        if checking and v_prev > 0.0:
+            ya, yb = m.current_a / v_prev, m.current_b / v_prev
+            big = max(ya, yb)
+            phase_cond = big > 0.0 and min(ya, yb) < p.phase_loss_ratio * big
+        else:
+            phase_cond = False
+        if self.db_phase.update(phase_cond, dt):
+            self.latched |= Fault.PHASE_LOST
+        i_max = max(m.current_a, m.current_b)
+        if self.faults.amplifier_tripped or (prev.enable and i_max > o.current_trip_a):
+            self.latched |= Fault.AMPLIFIER
+        s = cfg.supply
+        if v_bus < s.undervoltage_trip_fraction * s.voltage_v:
+            self.uv_lockout = True
+        elif self.uv_lockout and v_bus > s.undervoltage_release_fraction * s.voltage_v:
+            self.uv_lockout = False
+        if v_bus < s.undervoltage_warn_fraction * s.voltage_v or self.uv_lockout:
+            warn |= Fault.SUPPLY_SAG
+        if derate < 1.0 or shutdown:
+            warn |= Fault.OVER_TEMPERATURE
+        if self.uv_lockout:
+            notes.append(f"supply undervoltage lockout: bus {v_bus:.1f} V")
+        if shutdown:
+            notes.append(f"over-temperature shutdown at {temperature:.1f} degC")
+
+        # -- state machine ----------------------------------------------------------------------------------
+        cmd = self.cmd
+        timed_out = (cmd is not None and self.command_timeout > 0.0 and t - cmd.t > self.command_timeout)
+        stopping = bool(self.latched & STOPPING) or shutdown or self.uv_lockout
+        tracking, speed_mode = (self._effective_modes(notes) if cmd is not None
+                                else (TrackingMode.AMPLITUDE_HOLD, SpeedMode.OPEN_LOOP))
+        direction = -1 if cmd is not None and cmd.direction < 0 else 1
+        setpoint = max(0.0, cmd.speed_setpoint) if cmd is not None and math.isfinite(cmd.speed_setpoint) else 0.0
+        a_rated = interp(tc.rated_speed_rad_s, tc.calibration_speed_rad_s, tc.calibration_sensor_v)
+        a_target = NAN
+        v_work = o.voltage_peak
+        phase_mag = math.pi / 2
+        display = None
+
+        if stopping or cmd is None or not cmd.enable or timed_out:
+            self._stop()
+            if stopping:
+                display = State.FAULT
+            elif timed_out:
+                display = State.TIMEOUT
+                notes.append(f"no DriverCommand for {t - cmd.t:.2f} s (command_timeout {self.command_timeout:g} s)")
+            else:
+                display = State.DISABLED
+                if cmd is None:
+                    notes.append("waiting for a DriverCommand")
+        elif setpoint < tc.stop_below_rad_s:
+            if self.run is not Run.OFF:
+                self.run = Run.IDLE
+            display = State.DISABLED
+            notes.append("idle: speed setpoint 0")
+        else:
+            if self.run in (Run.OFF, Run.IDLE):
+                self.direction = direction
+                self._start_sweep()
+            elif direction != self.direction and self.run in (Run.SWEEP, Run.TRACK, Run.RECOVER):
+                self.run = Run.REVERSE
+                self.reverse_step = "down"
+                self.phase_shift_at_reversal = wrap(ph_f - self.phase_ref) if math.isfinite(self.phase_ref) else 0.0
+            if self.run is Run.TRACK and self.modes != (tracking, speed_mode):
+                self._reset_loops(tracking, speed_mode, a_f, self.stage.amplitude)
+
+        running = self.run in (Run.SWEEP, Run.TRACK, Run.RECOVER, Run.REVERSE)
+        if running:
+            # targets of the present modes
+            closed = speed_mode is not SpeedMode.OPEN_LOOP
+            speed_dir = direction * speed if math.isfinite(speed) else NAN
+            error = setpoint - speed_dir if closed else 0.0
+            in_track = self.run is Run.TRACK
+            if tracking is TrackingMode.AMPLITUDE_HOLD:
+                v_work = o.voltage_peak
+                a_max = tc.calibration_sensor_v[-1] * derate
+                if speed_mode is SpeedMode.OPEN_LOOP:
+                    a_target = interp(setpoint, tc.calibration_speed_rad_s, tc.calibration_sensor_v) * derate
+                elif speed_mode is SpeedMode.VIA_AMPLITUDE:
+                    self.pi_amp.kp, self.pi_amp.ki = sl.kp_amplitude_v, sl.ki_amplitude_v
+                    self.pi_amp.lo, self.pi_amp.hi = 0.0, a_max
+                    if in_track:
+                        a_target = self.pi_amp.update(error, dt)
+                    else:
+                        a_target = interp(setpoint, tc.calibration_speed_rad_s, tc.calibration_sensor_v) * derate
+                elif speed_mode is SpeedMode.VIA_PHASE:
+                    a_target = a_rated * derate
+            else:
+                if speed_mode is SpeedMode.OPEN_LOOP:
+                    v_work = interp(setpoint, tc.calibration_speed_rad_s, tc.calibration_voltage_v) * derate
+                elif speed_mode is SpeedMode.VIA_AMPLITUDE:
+                    self.pi_amp.kp, self.pi_amp.ki = sl.kp_amplitude_v, sl.ki_amplitude_v
+                    self.pi_amp.lo, self.pi_amp.hi = o.min_voltage_peak, o.voltage_limit_peak * derate
+                    v_work = self.pi_amp.update(error, dt) if in_track else o.voltage_peak * derate
+                else:
+                    v_work = o.voltage_peak * derate
+            if speed_mode is SpeedMode.VIA_FREQUENCY:
+                a_target = NAN
+                v_work = o.voltage_peak * (1.0 if tracking is TrackingMode.AMPLITUDE_HOLD else derate)
+            if speed_mode is SpeedMode.VIA_PHASE and in_track:
+                self.pi_phase.kp, self.pi_phase.ki = sl.kp_phase_rad, sl.ki_phase_rad
+                self.pi_phase.lo, self.pi_phase.hi = o.min_phase_rad, math.pi / 2
+                phase_mag = self.pi_phase.update(error, dt)
+            elif speed_mode is SpeedMode.VIA_PHASE:
+                phase_mag = math.pi / 2
+            phase_shift = wrap(ph_f - self.phase_ref) if math.isfinite(self.phase_ref) and math.isfinite(ph_f) else NAN
+
+            # pull-out watch (sensor-to-drive gain collapse while the frequency goes down or holds)
+            if (cfg.sensor_electrode and self.run in (Run.SWEEP, Run.TRACK, Run.RECOVER) and math.isfinite(raw_gain)
+                    and self.dwell >= START_DWELL_S):
+                f_po = self.pullout.update(t, raw_gain, prev.frequency)
+                if f_po is not None:
+                    self._on_pullout(t, f_po, temperature, notes)
+
+            if self.run in (Run.SWEEP, Run.RECOVER):
+                target_v = min(v_work, self.stage.v_max)
+                if self.stage.amplitude >= 0.98 * target_v - 1e-9:
+                    self.dwell += dt
+                if self.dwell >= START_DWELL_S:
+                    if not math.isfinite(self.phase_ref) and math.isfinite(ph_f):
+                        self.phase_ref = ph_f
+                        phase_shift = 0.0
+                    done = False
+                    closeness = 1.0
+                    if speed_mode is SpeedMode.VIA_FREQUENCY:
+                        done = speed_dir >= setpoint
+                    elif tracking is TrackingMode.AMPLITUDE_HOLD:
+                        done = math.isfinite(a_f) and a_f >= tc.sweep_done_fraction * a_target
+                        if math.isfinite(a_f) and a_target > 0:
+                            closeness = min(max(2.0 * (1.0 - a_f / a_target), 0.1), 1.0)
+                    elif tracking is TrackingMode.PHASE_LOCK:
+                        done = math.isfinite(phase_shift) and phase_shift <= tc.phase_shift_target_rad
+                        if math.isfinite(phase_shift) and tc.phase_shift_target_rad < 0:
+                            closeness = min(max(2.0 * (1.0 - phase_shift / tc.phase_shift_target_rad), 0.1), 1.0)
+                    else:
+                        fixed = self._fixed_frequency(notes)
+                        done = self.f_cmd <= fixed
+                    if math.isfinite(gain):
+                        self.resonance.add_sweep_sample(prev.frequency, gain)
+                    if not done:
+                        self.f_cmd -= fc.sweep_rate_hz_per_s * closeness * dt
+                        if self.f_cmd <= floor:
+                            self.f_cmd = floor
+                            done = True
+                            self.target_unreached = True
+                    if done:
+                        self._enter_track(tracking, speed_mode, a_f, self.stage.amplitude)
+            elif self.run is Run.TRACK:
+                max_step = fc.slew_hz_per_s * dt
+                if speed_mode is SpeedMode.VIA_FREQUENCY:
+                    self.pi_f.kp, self.pi_f.ki = sl.kp_frequency_hz, sl.ki_frequency_hz
+                    self.pi_f.lo, self.pi_f.hi = floor, fc.start_hz
+                    self.f_cmd = rate_limit(self.f_cmd, self.pi_f.update(-error, dt), fc.slew_hz_per_s, dt)
+                elif tracking is TrackingMode.AMPLITUDE_HOLD:
+                    if math.isfinite(a_f):
+                        rel = (a_target - a_f) / max(a_target, 1.0)
+                        step = tc.amplitude_gain_hz_per_s * gain_factor * rel * dt
+                        self.f_cmd -= min(max(step, -max_step), max_step)
+                elif tracking is TrackingMode.PHASE_LOCK:
+                    if math.isfinite(phase_shift):
+                        err = phase_shift - tc.phase_shift_target_rad
+                        step = tc.phase_gain_hz_per_s_per_rad * gain_factor * err * dt
+                        self.f_cmd -= min(max(step, -max_step), max_step)
+                else:
+                    self.f_cmd = rate_limit(self.f_cmd, self._fixed_frequency(notes), fc.slew_hz_per_s, dt)
+                self.f_cmd = min(self.f_cmd, fc.start_hz)
+                if math.isfinite(gain) and tracking is not TrackingMode.FIXED_FREQUENCY:
+                    self.resonance.track(prev.frequency, gain, temperature, dt)
+            elif self.run is Run.REVERSE:
+                if self.reverse_step == "down":
+                    v_work = 0.0
+                    if self.stage.amplitude <= 0.0:
+                        self.direction = direction
+                        self.reverse_step, self.reverse_wait = "wait", 0.0
+                if self.reverse_step == "wait":
+                    v_work = 0.0
+                    self.reverse_wait += dt
+                    slow = not math.isfinite(speed) or abs(speed) < p.reversal_speed_rad_s
+                    if slow or self.reverse_wait >= p.reversal_max_wait_s:
+                        self.reverse_step, self.dwell = "up", 0.0
+                        self.pullout.reset()
+                elif self.reverse_step == "up":
+                    if self.stage.amplitude >= 0.98 * min(v_work, self.stage.v_max) - 1e-9:
+                        self.dwell += dt
+                    if self.dwell >= START_DWELL_S:
+                        if math.isfinite(ph_f) and math.isfinite(self.phase_ref):
+                            self.phase_ref = wrap(ph_f - self.phase_shift_at_reversal)
+                        self.run = Run.TRACK
+                        self.reverse_step = ""
+                        self._reset_loops(tracking, speed_mode, a_f, self.stage.amplitude)
+            # the floor binds every mode
+            self.at_floor = self.f_cmd <= floor + 1e-6
+            self.f_cmd = max(self.f_cmd, floor)
+            if self.at_floor and self.run is Run.TRACK and tracking is not TrackingMode.FIXED_FREQUENCY:
+                notes.append(f"at the frequency floor {floor:.0f} Hz")
+
+            # stall
+            if self.run is Run.TRACK:
+                if math.isfinite(speed):
+                    wanted = setpoint if closed else setpoint
+                    cond = (abs(speed) < p.stall_speed_rad_s and wanted >= 3.0 * p.stall_speed_rad_s
+                            and self.stage.amplitude >= 0.5 * o.voltage_peak * derate)
+                elif tracking is TrackingMode.AMPLITUDE_HOLD and math.isfinite(a_target) and math.isfinite(a_f):
+                    cond = self.at_floor and a_f < p.stall_amplitude_fraction * a_target
+                else:
+                    cond = False
+                if self.db_stall.update(cond, dt):
+                    self.latched |= Fault.STALL
+                    notes.append("stall detected: output off")
+                    self._stop()
+                    display = State.FAULT
+                    running = False
+        else:
+            self.at_floor = False
+            phase_shift = NAN
+            if self.run is Run.IDLE:
+                v_work = 0.0
+
+        # -- output stage -----------------------------------------------------------------------------------
+        if self.run is Run.OFF:
+            self.stage.off()
+            v_target = 0.0
+        elif self.run is Run.IDLE:
+            v_target = 0.0
+        else:
+            v_target = v_work
+        self.stage.step(dt, v_target, self.f_cmd, self.direction * phase_mag, v_bus, i_max, floor, fc.band_hz[1],
+                        jump=self.jump)
+        if self.stage.saturated and self.run is not Run.OFF:
+            warn_sat = True
+            notes.append(f"output saturated at {self.stage.v_max:.1f} V peak (bus {v_bus:.1f} V)")
+        else:
+            warn_sat = False
+        if self.stage.current_limited and self.run is not Run.OFF:
+            notes.append(f"current limit: output folded back to {100 * self.stage.foldback:.0f} %")
+        amp = self.stage.amplitude
+        on = self.run is not Run.OFF and not (self.run is Run.IDLE and amp <= 0.0)
+        if self.run is Run.IDLE and amp <= 0.0:
+            self.stage.frequency = fc.start_hz
+        amp_a = 0.0 if (not on or self.faults.lost_phase == 0) else amp
+        amp_b = 0.0 if (not on or self.faults.lost_phase == 1) else amp
+        self.applied = Applied(on, amp_a, amp_b, self.stage.frequency, self.stage.phase)
+
+        # -- status -----------------------------------------------------------------------------------------
+        if display is None:
+            display = {
+                Run.OFF: State.DISABLED, Run.IDLE: State.DISABLED, Run.SWEEP: State.SWEEPING,
+                Run.REVERSE: State.REVERSING, Run.RECOVER: State.PULLOUT_RECOVERY,
+                Run.TRACK: State.DERATED if derate < 1.0 else State.TRACKING,
+            }[self.run]
+        if self.target_unreached and self.run is Run.TRACK:
+            notes.append("tracking target not reached above the floor")
+        flags = self.latched | warn
+        if shutdown:
+            flags |= Fault.OVER_TEMPERATURE
+        if self.run is Run.RECOVER or self.latched & Fault.PULLOUT:
+            flags |= Fault.PULLOUT
+        level = 2 if display is State.FAULT else (
+            1 if (display is State.TIMEOUT or warn or warn_sat or self.stage.current_limited or notes) else 0)
+        state_name = STATE_NAMES[display]
+        if self.run is Run.IDLE and display is State.DISABLED:
+            state_name = "idle"
+        names = fault_names(flags)
+        message = state_name + (f" ({', '.join(names)})" if names else "")
+        if notes:
+            message += ": " + "; ".join(notes)
+        status = Status(
+            t=t, state=int(display), state_name=state_name,
+            tracking_mode=int(tracking), speed_mode=int(speed_mode),
+            frequency=self.applied.frequency, amplitude_a=amp_a, amplitude_b=amp_b, phase_b=self.applied.phase_b,
+            speed_setpoint=direction * setpoint, speed_measured=speed if self.encoder_enabled else NAN,
+            sensor_amplitude_target=a_target if running else NAN,
+            sensor_amplitude=m.sensor_amplitude if raw_ok else NAN,
+            sensor_phase=m.sensor_phase if raw_ok else NAN,
+            resonance_estimate=self.resonance.estimate(temperature), frequency_floor=floor,
+            supply_voltage=v_bus, supply_current=i_supply, motor_temperature=temperature,
+            fault_flags=int(flags), active_faults=names, level=level, message=message, notes=notes,
+            values={
+                "sensor_amplitude_filtered": a_f, "sensor_phase_shift": phase_shift,
+                "sensor_noise_std": sigma, "resonance_source": self.resonance.effective_source,
+                "pullout_count": self.pullout_count, "derate": derate, "output_limit": self.stage.v_max,
+                "saturated": warn_sat, "foldback": self.stage.foldback, "at_floor": self.at_floor,
+                "lowest_stable_hz": cfg.lowest_stable_hz, "encoder": self.encoder_enabled,
+            },
+        )
+        self.last_status = status
+        return self.applied, status
+
+    def off(self, t, reason):
+        """Output off without a feedback sample (the node's feedback-loss timeout); returns (Applied, Status)."""
+        self._stop()
+        self.applied = Applied(False, 0.0, 0.0, self.stage.frequency, self.stage.phase)
+        last = self.last_status
+        status = Status(
+            t=t, state=int(State.FAULT), state_name=STATE_NAMES[State.FAULT],
+            tracking_mode=last.tracking_mode if last else 0, speed_mode=last.speed_mode if last else 0,
+            frequency=self.stage.frequency, amplitude_a=0.0, amplitude_b=0.0, phase_b=self.stage.phase,
+            speed_setpoint=last.speed_setpoint if last else 0.0, speed_measured=NAN, sensor_amplitude_target=NAN,
+            sensor_amplitude=NAN, sensor_phase=NAN, resonance_estimate=self.resonance.estimate(self.temperature),
+            frequency_floor=last.frequency_floor if last else NAN,
+            supply_voltage=last.supply_voltage if last else NAN, supply_current=0.0,
+            motor_temperature=self.temperature, fault_flags=int(self.latched), active_faults=fault_names(self.latched),
+            level=2, message=f"fault: {reason}", notes=[reason], values={},
+        )
+        self.last_status = status
+        return self.applied, status

@@ -1,0 +1,139 @@
+"""Small signal-processing blocks of the driver: filters, the encoder, a PI controller, rate limits."""
+
+import math
+
+
+def rate_limit(current, target, max_rate, dt):
+    """Move ``current`` toward ``target`` by at most ``max_rate * dt``."""
+    step = max_rate * dt
+    return min(max(target, current - step), current + step)
+
+
+def wrap(angle):
+    """Angle in (-pi, pi]."""
+    a = math.fmod(angle + math.pi, 2.0 * math.pi)
+    if a <= 0.0:
+        a += 2.0 * math.pi
+    return a - math.pi
+
+
+class LowPass:
+    """First-order low-pass, exact for a held input: y += (1 - exp(-dt/tau)) (x - y)."""
+
+    def __init__(self, tau):
+        self.tau = tau
+        self.value = math.nan
+
+    def reset(self, value=math.nan):
+        self.value = value
+
+    def update(self, x, dt):
+        if not math.isfinite(x):
+            return self.value
+        if not math.isfinite(self.value) or self.tau <= 0.0:
+            self.value = x
+        else:
+            self.value += (1.0 - math.exp(-dt / self.tau)) * (x - self.value)
+        return self.value
+
+
+class PhasorLowPass:
+    """Low-pass of a phasor amplitude*e^{i phase}: filters amplitude and phase together, robust to wrapping."""
+
+    def __init__(self, tau):
+        self.tau = tau
+        self.value = complex(math.nan, math.nan)
+
+    def reset(self):
+        self.value = complex(math.nan, math.nan)
+
+    @property
+    def amplitude(self):
+        return abs(self.value) if math.isfinite(self.value.real) else math.nan
+
+    @property
+    def phase(self):
+        return math.atan2(self.value.imag, self.value.real) if math.isfinite(self.value.real) else math.nan
+
+    def update(self, amplitude, phase, dt):
+        if not (math.isfinite(amplitude) and math.isfinite(phase)):
+            return self.value
+        z = amplitude * complex(math.cos(phase), math.sin(phase))
+        if not math.isfinite(self.value.real) or self.tau <= 0.0:
+            self.value = z
+        else:
+            self.value += (1.0 - math.exp(-dt / self.tau)) * (z - self.value)
+        return self.value
+
+
+class Encoder:
+    """Quadrature encoder on the shaft: quantised position, speed by differentiation and low-pass.
+
+    The driver gets only the shaft angle (as an encoder would give it); speed is its own estimate.
+    """
+
+    def __init__(self, counts_per_rev, tau):
+        self.resolution = 2.0 * math.pi / counts_per_rev
+        self.filter = LowPass(tau)
+        self.last = None  # (t, counts)
+        self.speed = math.nan
+
+    def reset(self):
+        self.filter.reset()
+        self.last = None
+        self.speed = math.nan
+
+    def update(self, t, position):
+        if not math.isfinite(position):
+            return self.speed
+        counts = math.floor(position / self.resolution)
+        if self.last is not None and t > self.last[0]:
+            dt = t - self.last[0]
+            raw = (counts - self.last[1]) * self.resolution / dt
+            self.speed = self.filter.update(raw, dt)
+        elif self.last is None:
+            self.speed = math.nan
+        if self.last is None or t > self.last[0]:
+            self.last = (t, counts)
+        return self.speed
+
+
+class PI:
+    """PI controller with output clamping and conditional integration (anti-windup)."""
+
+    def __init__(self, kp, ki, lo, hi):
+        self.kp, self.ki, self.lo, self.hi = kp, ki, lo, hi
+        self.integral = 0.0
+
+    def reset(self, output):
+        """Bumpless start: the integrator takes the value that gives ``output`` at zero error."""
+        self.integral = min(max(output, self.lo), self.hi)
+
+    def update(self, error, dt):
+        proposed = self.integral + self.ki * error * dt
+        out = proposed + self.kp * error
+        if out > self.hi and error > 0 or out < self.lo and error < 0:
+            proposed = self.integral  # saturated and pushing further: hold the integrator
+        self.integral = min(max(proposed, self.lo), self.hi)
+        return min(max(self.integral + self.kp * error, self.lo), self.hi)
+
+
+class DecayingPeak:
+    """Largest value (with its tag) seen within the last ``window`` seconds."""
+
+    def __init__(self, window):
+        self.window = window
+        self.samples = []  # (t, value, tag)
+
+    def reset(self):
+        self.samples = []
+
+    def add(self, t, value, tag):
+        if not math.isfinite(value):
+            return
+        self.samples = [s for s in self.samples if s[0] >= t - self.window and s[1] > value]
+        self.samples.append((t, value, tag))
+
+    def peak(self, t):
+        self.samples = [s for s in self.samples if s[0] >= t - self.window]
+        return self.samples[0] if self.samples else None
