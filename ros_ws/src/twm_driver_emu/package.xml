@@ -3,7 +3,7 @@
 <package format="3">
   <name>twm_driver_emu</name>
   <version>0.1.0</version>
-  <description>Emulated Shinsei-style drive electronics for the USR60 model: the pure driver logic (twm_driver_emu.driver, no rclpy) and, in a later issue, the rclpy node around it.</description>
+  <description>Emulated Shinsei-style drive electronics for the USR60 model: the pure driver logic (twm_driver_emu.driver, no rclpy) and the rclpy node around it (twm_driver_emu.node).</description>
   <maintainer email="twm-emu@example.invalid">twm-emu team</maintainer>
   <license>TBD</license>
 
@@ -13,7 +13,9 @@
 
   <!-- the rclpy node (twm_driver_emu.node) -->
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>twm_msgs</exec_depend>
 

@@ -32,10 +32,10 @@ setup(
     zip_safe=True,
     maintainer="twm-emu team",
     maintainer_email="twm-emu@example.invalid",
-    description="Emulated Shinsei-style drive electronics for the USR60: driver logic and (later) its rclpy node.",
+    description="Emulated Shinsei-style drive electronics for the USR60: driver logic and its rclpy node.",
     license="TBD",
     extras_require={"test": ["pytest"]},
     entry_points={
-        "console_scripts": [],
+        "console_scripts": ["twm_driver = twm_driver_emu.node:main"],
     },
 )

@@ -1,1 +1,1 @@
-"""twm-emu drive-electronics emulation: the driver logic and, later, its rclpy node."""
+"""twm-emu drive-electronics emulation: the driver logic (twm_driver_emu.driver) and its rclpy node."""
