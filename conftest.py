@@ -7,6 +7,8 @@ process and every process it spawns:
 * ``ROS_DOMAIN_ID``: a domain of this run alone, 1..100, chosen from the PID and held with an exclusive
   ``flock`` on ``<tmp>/twm-emu-ros-domain-<id>.lock`` for the life of the run, so concurrent runs on one
   machine never share one (set ``TWM_TEST_ROS_DOMAIN_ID`` to force a domain);
+* ``TWM_MAP_CACHE``: ``.cache/maps`` in the checkout (operating-point maps are keyed by content, so a
+  cached map is never stale), unless already set;
 * ``ROS_LOG_DIR``, ``HOME``, ``XDG_CONFIG_HOME``, ``XDG_CACHE_HOME``, ``MPLCONFIGDIR``: a per-run temporary
   directory, so ROS logs, Rerun's analytics config and matplotlib caches never touch the user's home.
 
@@ -71,6 +73,9 @@ def pytest_configure(config):
             "MPLBACKEND": "Agg",
         }
     )
+    # Operating-point maps are slow to build and keyed by content: keep them across runs of this checkout
+    # (a fresh clone builds each once per run).
+    os.environ.setdefault("TWM_MAP_CACHE", os.path.join(os.path.dirname(os.path.abspath(__file__)), ".cache", "maps"))
     os.environ.pop("ROS_STATIC_PEERS", None)
     os.environ.pop("ROS_LOCALHOST_ONLY", None)  # ignored by Kilted, but keep the log free of its warning
     _state.update(tmp=tmp, lock=lock, domain_id=domain_id)

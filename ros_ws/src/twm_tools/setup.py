@@ -23,6 +23,8 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=python_packages(package_name),
+    # scenario files, read with importlib.resources (also from an editable install)
+    package_data={package_name: ["scenarios/*.yaml"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
