@@ -32,10 +32,10 @@ setup(
     zip_safe=True,
     maintainer="twm-emu team",
     maintainer_email="twm-emu@example.invalid",
-    description="Emulated Shinsei USR60 traveling-wave ultrasonic motor: physics core and (later) its rclpy node.",
+    description="Emulated Shinsei USR60 traveling-wave ultrasonic motor: physics core and its rclpy node.",
     license="TBD",
     extras_require={"test": ["pytest"]},
     entry_points={
-        "console_scripts": [],
+        "console_scripts": ["twm_model = twm_model.node:main"],
     },
 )

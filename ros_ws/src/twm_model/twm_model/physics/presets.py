@@ -545,3 +545,11 @@ def load_preset(name_or_path: str | Path, rotor: str | float | None = None) -> P
     (a key of its ``rotors:`` mapping such as ``"0.125"`` or ``"nom"``; default: the preset's default)."""
     data, label, src = _read(name_or_path)
     return parse_preset(data, label, src, rotor)
+
+
+def preset_mapping(preset: Preset) -> dict:
+    """The YAML mapping a loaded preset was read from, with the sections other modules own
+    (e.g. ``thermal``, read by :func:`.thermal.load_parameters`)."""
+    source = preset.source
+    data, _, _ = _read(source if not source.startswith("package:") else preset.name)
+    return data

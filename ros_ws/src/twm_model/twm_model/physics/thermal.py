@@ -58,9 +58,28 @@ class ThermalParameters:
                 raise ValueError(f"thermal parameter {name} must be finite and > 0, got {value}")
 
     @classmethod
-    def from_mapping(cls, data):
-        """From a mapping of the attribute names (e.g. a preset's ``thermal`` section)."""
-        return cls(**{k: float(data[k]) for k in cls.__dataclass_fields__})
+    def from_mapping(cls, data, where="thermal"):
+        """From a mapping of the attribute names (a preset's ``thermal`` section); errors name the field."""
+        if not isinstance(data, dict):
+            raise ValueError(f"{where}: must be a mapping of {', '.join(cls.__dataclass_fields__)}")
+        values = {}
+        for k in cls.__dataclass_fields__:
+            if k not in data:
+                raise ValueError(f"{where}.{k}: missing")
+            try:
+                values[k] = float(data[k])
+            except (TypeError, ValueError):
+                raise ValueError(f"{where}.{k}: must be a number, got {data[k]!r}") from None
+            if not (np.isfinite(values[k]) and values[k] > 0):
+                raise ValueError(f"{where}.{k}: must be finite and > 0, got {data[k]!r}")
+        return cls(**values)
+
+
+def load_parameters(preset):
+    """The ``thermal`` section of a loaded preset (:func:`~.presets.load_preset`)."""
+    from .presets import preset_mapping
+
+    return ThermalParameters.from_mapping(preset_mapping(preset).get("thermal"), f"{preset.name}.thermal")
 
 
 def heat_split(losses):

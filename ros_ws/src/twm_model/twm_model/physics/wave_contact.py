@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import nonideal_solver, nonideal_wave
+from . import ideal_wave, nonideal_solver, nonideal_wave
 from .nonideal_wave import WaveGrid
 
 #: The rotor unknowns (Re/Im of Z_rc, Z_rs) and h_r in the non-ideal layout for one order.
@@ -166,3 +166,54 @@ def solve(prob, amplitude, rho, speed, x0=None, tol=1e-9, max_iter=30):
         height=float(x[-2]), loss_normal=resp.loss_normal, loss_shear=resp.loss_shear,
         loss_friction=resp.loss_friction, loss_rotor=loss_rotor, contact_fraction=resp.contact_fraction,
         stick_fraction=resp.stick_fraction, converged=converged, state=x)
+
+
+def solve_ideal(prob, kin, amplitude, speed, y0=None, tol=1e-9, max_iter=30):
+    """:func:`solve` for a pure forward wave (ρ = 0) on the one-trajectory-per-radius kinematics of
+    :mod:`.ideal_wave` (5.1.3): the same equations, ~25x cheaper; no backward-wave response.
+
+    Parameters
+    ----------
+    prob : ideal_solver.IdealProblem
+        Supplies surface, interface, ω, λ_r and the preload.
+    kin : contact.Kinematics
+        ``prob.kinematics``.
+    amplitude, speed : float
+        Forward stator amplitude A [m kg^½] and rotor speed Ω [rad/s] (negative when motoring).
+    y0 : array_like, optional
+        (p, q, h_r) warm start; default rotor at rest in shape, static preload compression.
+
+    Returns
+    -------
+    WaveContact
+        With k_backward and r_backward set to NaN; ``state`` = (p, q, h_r).
+    """
+    surface = prob.surface
+    height_scale = prob.preload / (prob.interface.k_n * surface.area_weight.sum())
+    y = np.array([0.0, 0.0, -height_scale] if y0 is None else y0, float)
+    k_r = prob.lam_r - prob.omega**2
+    scale = np.array([amplitude, amplitude, height_scale])
+    r_scale = np.array([abs(k_r) * amplitude] * 2 + [prob.preload])
+    converged = False
+    for _ in range(max_iter):
+        resp = ideal_wave.evaluate((amplitude, y[0], y[1], y[2], speed), kin, surface, prob.interface, prob.omega)
+        rot = k_r * (y[0] + 1j * y[1]) - resp.rotor_force
+        res = np.array([rot.real, rot.imag, resp.axial_force - prob.preload])
+        f = res / r_scale
+        if np.max(np.abs(f)) < tol:
+            converged = True
+            break
+        d = -resp.d_rotor_force[1:4]
+        jac = np.array([[k_r.real + d[0].real, -k_r.imag + d[1].real, d[2].real],
+                        [k_r.imag + d[0].imag, k_r.real + d[1].imag, d[2].imag],
+                        list(resp.d_axial_force[1:4])])
+        y = y + np.linalg.solve(jac * scale[None, :] / r_scale[:, None], -f) * scale
+    faces = surface.faces
+    rotor = y[0] + 1j * y[1]
+    loss_rotor = faces * prob.omega * float(prob.lam_r.imag) * abs(rotor) ** 2  # both modes: |Z|² = 2|a|²
+    return WaveContact(
+        k_forward=complex(resp.stator_force / amplitude), k_backward=complex(np.nan, np.nan),
+        r_forward=complex(rotor / amplitude), r_backward=complex(np.nan, np.nan), torque=resp.torque,
+        height=float(y[2]), loss_normal=resp.loss_normal, loss_shear=resp.loss_shear,
+        loss_friction=resp.loss_friction, loss_rotor=loss_rotor, contact_fraction=resp.contact_fraction,
+        stick_fraction=resp.stick_fraction, converged=converged, state=y)

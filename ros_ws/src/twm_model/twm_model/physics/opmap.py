@@ -1,0 +1,616 @@
+"""Operating-point map: the contact response tabulated from the full model, for real-time stepping.
+
+Each physics step of the transient model needs the steady-state contact response (modal contact forces on
+the stator, torque, rotor response, losses) for the present stator wave, rotor speed, drive frequency and
+temperature. Solving it takes milliseconds, so it is computed once per motor preset from the full model
+(:mod:`.wave_contact`: the contact AFT with the rotor and its height in equilibrium) and interpolated
+(numba) at run time. Coordinates:
+
+* drive frequency f [Hz] and rotor/polymer temperature T [K],
+* forward amplitude A = |a₊| [m kg^½] of the dominant stator wave, as u = ln A,
+* standing-wave ratio ρ = |a₋|/|a₊| ∈ [0, 1],
+* speed ratio s = Ω/Ω_c(A, f), Ω_c the speed matching the crest velocity of the dominant wave (s ≈ 1 at no
+  load; beyond the grid ends the contact slips fully and the response saturates).
+
+Two tables: a **fine** one of the pure traveling wave (ρ = 0) on f, T, u, s — cubic along f, T and u, to
+which the envelope's fixed point is sensitive — from the one-trajectory-per-radius kinematics (5.1.3); and
+a **coarse** one on f, T, u, ρ, s from the non-ideal AFT, which adds the effect of a standing component
+(its value minus its own ρ = 0 value) and alone supplies the backward-wave response k₋, r₋. The linear
+stator data that depend on drive level (Table 5.1) and temperature — eigenvalues, Θ̃, C_p, sensor coupling
+— are tabulated on a (voltage, temperature) grid. Maps are cached on disk, keyed by the preset file's
+content, the rotor, the grids and :data:`MAP_VERSION`, and rebuilt when any of them changes.
+"""
+
+import hashlib
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from . import ideal_solver, steady_state, wave_contact
+from .contact import Interface
+from .drive import Drive
+from .jit import jit
+from .motor import build_motor
+from .nonideal_wave import WaveGrid
+from .presets import load_preset, preset_mapping
+
+#: Bump when the map's content or meaning changes, to invalidate cached maps.
+MAP_VERSION = 2
+
+# Output channels of the map.
+(K_PLUS_RE, K_PLUS_IM, K_MINUS_RE, K_MINUS_IM, TORQUE, R_PLUS_RE, R_PLUS_IM, R_MINUS_RE, R_MINUS_IM, HEIGHT,
+ LOSS_NORMAL, LOSS_SHEAR, LOSS_FRICTION, LOSS_ROTOR, CONTACT, STICK, CONVERGED) = range(17)
+N_OUT = 17
+CHANNELS = ("k_plus_re", "k_plus_im", "k_minus_re", "k_minus_im", "torque", "r_plus_re", "r_plus_im",
+            "r_minus_re", "r_minus_im", "height", "loss_normal", "loss_shear", "loss_friction", "loss_rotor",
+            "contact", "stick", "converged")
+#: Channels of the backward wave: the coarse table alone has them.
+BACKWARD = (K_MINUS_RE, K_MINUS_IM, R_MINUS_RE, R_MINUS_IM)
+
+
+@dataclass(frozen=True)
+class MapSpec:
+    """Grids of an operating-point map.
+
+    Attributes
+    ----------
+    frequency_points : int
+        Fine-table drive frequencies, uniform from just below the stator resonance (0.98 f_ideal, or the
+        band's low end if higher) to the band's top.
+    temperature : tuple of float
+        Fine-table rotor/polymer temperatures [K], uniformly spaced.
+    amplitude_points, amplitude_span : int, float
+        Forward amplitudes, log-uniform from A_max / span to A_max (A_max from :func:`_amplitude_max`).
+    speed_ratio : tuple of float
+        Speed ratios, dense where the contact goes from slip to stick and back.
+    coarse_frequency_points, coarse_temperature, coarse_amplitude_points : int, tuple, int
+        Axes of the coarse (standing-wave) table.
+    rho : tuple of float
+        Standing-wave ratios of the coarse table (0 first).
+    coarse_speed_ratio : tuple of float
+    voltage : tuple of float
+        Drive amplitudes [V peak] of the linear stator tables.
+    wave : WaveGrid
+        Non-ideal contact discretisation of the coarse table (fundamental; points per wavelength; steps).
+    n_steps : int
+        Time steps per period of the fine table's contact march.
+    """
+
+    frequency_points: int = 10
+    temperature: tuple = (293.15, 313.15, 333.15, 353.15, 373.15)
+    amplitude_points: int = 24
+    amplitude_span: float = 300.0
+    speed_ratio: tuple = (-1.0, -0.3, 0.0, 0.25, 0.45, 0.6, 0.7, 0.78, 0.85, 0.9, 0.94, 0.97, 1.0, 1.03, 1.06, 1.1,
+                          1.15, 1.2, 1.27, 1.35, 1.5, 1.75, 2.2, 3.0)
+    coarse_frequency_points: int = 2
+    coarse_temperature: tuple = (303.15, 353.15)
+    coarse_amplitude_points: int = 10
+    rho: tuple = (0.0, 0.2, 0.45, 0.7, 1.0)
+    coarse_speed_ratio: tuple = (-1.0, 0.0, 0.3, 0.5, 0.65, 0.8, 0.9, 0.97, 1.03, 1.1, 1.2, 1.35, 1.6, 2.2, 3.0)
+    voltage: tuple = (50.0, 100.0, 150.0, 175.0, 200.0, 250.0)
+    wave: WaveGrid = field(default_factory=lambda: WaveGrid((1,), 24, 250))
+    n_steps: int = 250
+
+
+@dataclass(frozen=True)
+class OperatingMap:
+    """A built map (see module docstring). Arrays are plain numpy for saving and for the numba kernel.
+
+    Attributes
+    ----------
+    key : str
+        Cache key (content hash).
+    preset, rotor : str
+    ideal : bool
+        Linear tables with degenerate, aligned modes (True) or the preset's split and rotation (False).
+    frequency, temperature, amplitude, speed_ratio : ndarray
+        Fine-table axes [Hz, K, m kg^½, -].
+    fine : ndarray, shape (n_f, n_T, n_A, n_s, N_OUT)
+        Pure traveling wave (backward channels NaN).
+    coarse_frequency, coarse_temperature, coarse_amplitude, rho, coarse_speed_ratio : ndarray
+        Coarse-table axes.
+    coarse : ndarray, shape (n_f, n_T, n_A, n_rho, n_s, N_OUT)
+    voltage : ndarray
+        Voltage axis of the linear tables [V].
+    lam_s : ndarray, shape (n_V, n_T, 2), complex
+        Stator eigenvalues (5.10) at each drive level and stator temperature (fine T axis) [rad^2/s^2].
+    theta : ndarray, shape (n_V, n_T, 2, 2), complex
+        Θ̃ [N/V kg^-½].
+    cp : ndarray, shape (n_V, n_T, 2), complex
+        Array capacitances [F].
+    theta_sensor : ndarray, shape (n_V, n_T, 2), complex, or None
+    c_sensor : ndarray, shape (n_V, n_T), complex, or None
+    lam_r : ndarray, shape (n_T, 2), complex
+        Rotor eigenvalues [rad^2/s^2].
+    constants : dict
+        Scalars: n_waves, faces, mu, preload [N], friction_torque [N m], crest_factor Vt(r_m)/r_m
+        [kg^-½ m^-1], w_s_mean and w_r_mean [kg^-½], mean_radius [m], rotor_inertia [kg m^2],
+        amplitude_max, drive band, lowest stable frequency, two_sided.
+    """
+
+    key: str
+    preset: str
+    rotor: str
+    ideal: bool
+    frequency: np.ndarray
+    temperature: np.ndarray
+    amplitude: np.ndarray
+    speed_ratio: np.ndarray
+    fine: np.ndarray
+    coarse_frequency: np.ndarray
+    coarse_temperature: np.ndarray
+    coarse_amplitude: np.ndarray
+    rho: np.ndarray
+    coarse_speed_ratio: np.ndarray
+    coarse: np.ndarray
+    voltage: np.ndarray
+    lam_s: np.ndarray
+    theta: np.ndarray
+    cp: np.ndarray
+    theta_sensor: np.ndarray
+    c_sensor: np.ndarray
+    lam_r: np.ndarray
+    constants: dict
+
+    def kernel_arrays(self):
+        """The arrays :func:`lookup_kernel` takes, contiguous, with ln A axes."""
+        c = np.ascontiguousarray
+        return (c(self.fine), c(self.frequency), c(self.temperature), c(np.log(self.amplitude)),
+                c(self.speed_ratio), c(self.coarse), c(self.coarse_frequency), c(self.coarse_temperature),
+                c(np.log(self.coarse_amplitude)), c(self.rho), c(self.coarse_speed_ratio))
+
+    def lookup(self, frequency, temperature, amplitude, rho, speed_ratio):
+        """Interpolated channels (N_OUT,) and their derivatives along ln A, ρ and s, shape (3, N_OUT)."""
+        out = np.empty(N_OUT)
+        grads = np.empty((3, N_OUT))
+        lookup_kernel(*self.kernel_arrays(), float(frequency), float(temperature), float(np.log(amplitude)),
+                      float(rho), float(speed_ratio), ALL_CHANNELS, out, grads)
+        return out, grads
+
+
+ALL_CHANNELS = np.arange(N_OUT)
+
+
+@jit
+def _bracket(grid, x):
+    """Index i and weight t of x in grid[i]..grid[i+1], clamped to the ends."""
+    n = grid.size
+    if n == 1 or x <= grid[0]:
+        return 0, 0.0
+    if x >= grid[n - 1]:
+        return n - 2, 1.0
+    i = np.searchsorted(grid, x) - 1
+    return i, (x - grid[i]) / (grid[i + 1] - grid[i])
+
+
+@jit
+def _axis(grid, x, cubic, idx, w, dw):
+    """Nodes (idx), weights (w) and d/dx of the weights (dw) of x on one axis; returns the node count.
+
+    Linear, or Catmull-Rom on a uniform axis (ends mirrored linearly). Clamped outside the grid, where the
+    derivative is zero.
+    """
+    n = grid.size
+    if n == 1:
+        idx[0], w[0], dw[0] = 0, 1.0, 0.0
+        return 1
+    i, t = _bracket(grid, x)
+    h = grid[i + 1] - grid[i]
+    inside = grid[0] < x < grid[n - 1]
+    if not cubic or n < 3:
+        idx[0], idx[1] = i, i + 1
+        w[0], w[1] = 1.0 - t, t
+        d = 1.0 / h if inside else 0.0
+        dw[0], dw[1] = -d, d
+        return 2
+    t2, t3 = t * t, t * t * t
+    c = (0.5 * (-t3 + 2 * t2 - t), 0.5 * (3 * t3 - 5 * t2 + 2), 0.5 * (-3 * t3 + 4 * t2 + t), 0.5 * (t3 - t2))
+    dc = (0.5 * (-3 * t2 + 4 * t - 1), 0.5 * (9 * t2 - 10 * t), 0.5 * (-9 * t2 + 8 * t + 1), 0.5 * (3 * t2 - 2 * t))
+    for k in range(4):
+        w[k], dw[k] = c[k], dc[k]
+    if i == 0:  # f(-1) = 2 f(0) - f(1)
+        w[1], w[2], dw[1], dw[2] = w[1] + 2 * w[0], w[2] - w[0], dw[1] + 2 * dw[0], dw[2] - dw[0]
+        w[0] = dw[0] = 0.0
+    if i + 2 > n - 1:  # f(n) = 2 f(n-1) - f(n-2)
+        w[2], w[1], dw[2], dw[1] = w[2] + 2 * w[3], w[1] - w[3], dw[2] + 2 * dw[3], dw[1] - dw[3]
+        w[3] = dw[3] = 0.0
+    for k in range(4):
+        idx[k] = min(max(i - 1 + k, 0), n - 1)
+        dw[k] = dw[k] / h if inside else 0.0
+    return 4
+
+
+@jit
+def _interp5(values, grids0, grids1, grids2, grids3, grids4, cubic, x, channels, out, grads):
+    """Tensor-product interpolation of ``values[..., c]`` for c in ``channels`` at the 5-D point x.
+
+    ``out[c]`` and ``grads[k, c]`` (d/dx_k for the axes k = 2, 3, 4: u, ρ, s) are *added to*.
+    """
+    idx = np.empty((5, 4), np.int64)
+    w = np.zeros((5, 4))
+    dw = np.zeros((5, 4))
+    m = np.empty(5, np.int64)
+    m[0] = _axis(grids0, x[0], cubic[0], idx[0], w[0], dw[0])
+    m[1] = _axis(grids1, x[1], cubic[1], idx[1], w[1], dw[1])
+    m[2] = _axis(grids2, x[2], cubic[2], idx[2], w[2], dw[2])
+    m[3] = _axis(grids3, x[3], cubic[3], idx[3], w[3], dw[3])
+    m[4] = _axis(grids4, x[4], cubic[4], idx[4], w[4], dw[4])
+    for a0 in range(m[0]):
+        w0 = w[0, a0]
+        if w0 == 0.0:
+            continue
+        for a1 in range(m[1]):
+            w1 = w0 * w[1, a1]
+            if w1 == 0.0:
+                continue
+            for a2 in range(m[2]):
+                if w[2, a2] == 0.0 and dw[2, a2] == 0.0:
+                    continue
+                for a3 in range(m[3]):
+                    if w[3, a3] == 0.0 and dw[3, a3] == 0.0:
+                        continue
+                    for a4 in range(m[4]):
+                        if w[4, a4] == 0.0 and dw[4, a4] == 0.0:
+                            continue
+                        node = values[idx[0, a0], idx[1, a1], idx[2, a2], idx[3, a3], idx[4, a4]]
+                        wt = w1 * w[2, a2] * w[3, a3] * w[4, a4]
+                        gu = w1 * dw[2, a2] * w[3, a3] * w[4, a4]
+                        gr = w1 * w[2, a2] * dw[3, a3] * w[4, a4]
+                        gs = w1 * w[2, a2] * w[3, a3] * dw[4, a4]
+                        for c in channels:
+                            v = node[c]
+                            out[c] += wt * v
+                            grads[0, c] += gu * v
+                            grads[1, c] += gr * v
+                            grads[2, c] += gs * v
+
+
+_FINE_CUBIC = np.array([True, True, True, False, False])
+_COARSE_CUBIC = np.array([False, False, True, False, False])
+_RHO0 = np.zeros(1)
+
+
+@jit
+def lookup_kernel(fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s, f, temp, u, rho, s, channels, out,
+                  grads):
+    """Map value at (f, T, u = ln A, ρ, s): fine(ρ = 0) + coarse(ρ) - coarse(0), the backward-wave channels
+    from the coarse table alone (module docstring). ``grads`` (3, N_OUT): d/du, d/dρ, d/ds.
+
+    Beyond the speed-ratio ends the response is held (full slip), except the friction loss, which is
+    continued linearly in s (it grows with the sliding speed).
+    """
+    n_out = out.size
+    for c in range(n_out):
+        out[c] = 0.0
+        grads[0, c] = 0.0
+        grads[1, c] = 0.0
+        grads[2, c] = 0.0
+    fine5 = fine.reshape(fine.shape[0], fine.shape[1], fine.shape[2], 1, fine.shape[3], fine.shape[4])
+    forward = np.empty(channels.size, np.int64)
+    backward = np.empty(channels.size, np.int64)
+    n_fw = 0
+    n_bw = 0
+    for c in channels:
+        if c == K_MINUS_RE or c == K_MINUS_IM or c == R_MINUS_RE or c == R_MINUS_IM:
+            backward[n_bw] = c
+            n_bw += 1
+        else:
+            forward[n_fw] = c
+            n_fw += 1
+    forward = forward[:n_fw]
+    backward = backward[:n_bw]
+    x = np.array([f, temp, u, 0.0, s])
+    _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, x, forward, out, grads)
+    xc = np.array([f, temp, u, rho, s])
+    _interp5(coarse, c_f, c_t, c_u, c_rho, c_s, _COARSE_CUBIC, xc, channels, out, grads)
+    if n_fw > 0:
+        base = np.zeros(n_out)
+        g_base = np.zeros((3, n_out))
+        x0 = np.array([f, temp, u, 0.0, s])
+        _interp5(coarse, c_f, c_t, c_u, c_rho, c_s, _COARSE_CUBIC, x0, forward, base, g_base)
+        for c in forward:
+            out[c] -= base[c]
+            grads[0, c] -= g_base[0, c]
+            grads[2, c] -= g_base[2, c]
+    lo, hi = f_s[0], f_s[f_s.size - 1]
+    if s < lo or s > hi:
+        # friction keeps growing with the sliding speed: continue it with the slope at the end
+        edge = lo if s < lo else hi
+        inner = f_s[1] if s < lo else f_s[f_s.size - 2]
+        near = np.zeros(n_out)
+        far = np.zeros(n_out)
+        g_tmp = np.zeros((3, n_out))
+        one = np.array([LOSS_FRICTION])
+        _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, temp, u, 0.0, edge]), one, near, g_tmp)
+        _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, temp, u, 0.0, inner]), one, far,
+                 g_tmp)
+        for c in channels:
+            if c == LOSS_FRICTION:
+                slope = (near[c] - far[c]) / (edge - inner)
+                out[c] += slope * (s - edge)
+
+
+# ----------------------------------------------------------------------------------------------------------
+# building
+
+
+def _preset_digest(preset, rotor, ideal, spec):
+    p = load_preset(preset, rotor)
+    source = json.dumps(preset_mapping(p), sort_keys=True, default=str).encode()
+    payload = json.dumps({"spec": asdict(spec), "ideal": ideal, "rotor": p.rotor.key, "version": MAP_VERSION},
+                         sort_keys=True, default=str).encode()
+    return hashlib.sha256(source + payload).hexdigest()[:20], p
+
+
+def cache_dir():
+    """Directory of cached maps: $TWM_MAP_CACHE, else $XDG_CACHE_HOME/twm-emu/maps, else ~/.cache/..."""
+    if os.environ.get("TWM_MAP_CACHE"):
+        return Path(os.environ["TWM_MAP_CACHE"])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "twm-emu" / "maps"
+
+
+def _degenerate(motor):
+    return np.full(2, motor.stator.lam.mean()), np.full(2, motor.rotor.lam.mean())
+
+
+def _amplitude_max(motor):
+    """Amplitude range of the map: 1.5 × the no-load forward amplitude at 200 V_p at the lowest frequency a
+    driver would run this rotor at (its lowest stable frequency, else 2 % above the stator resonance) [m kg^½].
+
+    Swept down from the top of the band (the way a driver starts), each point warm-started from the last,
+    so the steady states stay on the branch a driver reaches.
+    """
+    f_res = float(np.sqrt(motor.stator.lam.real.mean()) / (2.0 * np.pi))
+    f_floor = motor.lowest_stable_hz or 1.02 * f_res
+    best, warm = 0.0, None
+    for f in np.linspace(motor.drive_band[1], f_floor, 30):
+        op = steady_state.operating_point(motor, Drive.symmetric(200.0, f), 0.0, warm=warm,
+                                          eigenvalues=_degenerate(motor), fallback=warm is None)
+        if not op.converged:
+            break
+        warm = op
+        best = max(best, float(np.abs(op.stator_modal).max()))
+    if best == 0.0:
+        raise RuntimeError(f"no no-load solution of {motor.name} in its band {motor.drive_band}")
+    return 1.5 * best
+
+
+def _sweep_order(s_grid):
+    """Indices of s from the node nearest 1 upward, then downward (continuation in speed)."""
+    start = int(np.argmin(np.abs(np.asarray(s_grid) - 1.0)))
+    return start, list(range(start, len(s_grid))) + list(range(start - 1, -1, -1))
+
+
+def _record(wc):
+    return (wc.k_forward.real, wc.k_forward.imag, wc.k_backward.real, wc.k_backward.imag, wc.torque,
+            wc.r_forward.real, wc.r_forward.imag, wc.r_backward.real, wc.r_backward.imag, wc.height,
+            wc.loss_normal, wc.loss_shear, wc.loss_friction, wc.loss_rotor, wc.contact_fraction,
+            wc.stick_fraction, float(wc.converged))
+
+
+def _motor_at(preset, rotor, temperature):
+    return build_motor(preset, rotor=rotor, temperature=temperature, polymer_temperature=temperature, ideal=True)
+
+
+def _fine_slice(args):
+    """Fine-table values for one (frequency, temperature): continuation over A and s, pure wave."""
+    preset, rotor, spec, frequency, temperature, amplitudes = args
+    motor = _motor_at(preset, rotor, temperature)
+    drive = Drive.symmetric(150.0, frequency)
+    prob, _, _ = steady_state.ideal_problem(motor, drive, eigenvalues=_degenerate(motor), n_steps=spec.n_steps)
+    kin = prob.kinematics
+    crest = abs(ideal_solver.crest_speed(prob.surface, prob.omega, 1.0))
+    start, order = _sweep_order(spec.speed_ratio)
+    out = np.zeros((len(amplitudes), len(spec.speed_ratio), N_OUT))
+    anchor = None
+    for ia, amp in enumerate(amplitudes):
+        y = None if anchor is None else anchor * np.array([amp / amplitudes[ia - 1]] * 2 + [1.0])
+        first = y
+        for k in order:
+            if k == start - 1:
+                y = first
+            wc = wave_contact.solve_ideal(prob, kin, amp, -spec.speed_ratio[k] * crest * amp, y)
+            if not wc.converged:
+                wc = wave_contact.solve_ideal(prob, kin, amp, -spec.speed_ratio[k] * crest * amp)
+            out[ia, k] = _record(wc)
+            y = wc.state
+            if k == start:
+                first = anchor = y
+    return out
+
+
+def _coarse_slice(args):
+    """Coarse-table values for one (frequency, temperature): continuation over A, ρ and s (non-ideal AFT)."""
+    preset, rotor, spec, frequency, temperature, amplitudes = args
+    motor = _motor_at(preset, rotor, temperature)
+    omega = 2.0 * np.pi * frequency
+    surface = steady_state.contact_surface(motor)
+    iface = Interface(*motor.contact.springs(omega, temperature), mu=motor.contact.mu)
+    prob = wave_contact.problem(surface, iface, _degenerate(motor)[1], omega, motor.contact.preload, spec.wave)
+    crest = abs(ideal_solver.crest_speed(surface, omega, 1.0))
+    s_grid = spec.coarse_speed_ratio
+    start, order = _sweep_order(s_grid)
+    out = np.zeros((len(amplitudes), len(spec.rho), len(s_grid), N_OUT))
+    anchors = {}
+    for ia, amp in enumerate(amplitudes):
+        for ir, rho in enumerate(spec.rho):
+            x = anchors.get(ir)
+            if x is not None:
+                x = x.copy()
+                x[4:8] *= amp / amplitudes[ia - 1]
+            first = x
+            for k in order:
+                if k == start - 1:
+                    x = first
+                speed = -s_grid[k] * crest * amp
+                wc = wave_contact.solve(prob, amp, rho, speed, x0=x)
+                if not wc.converged:
+                    wc = wave_contact.solve(prob, amp, rho, speed)
+                out[ia, ir, k] = _record(wc)
+                x = wc.state
+                if k == start:
+                    first = anchors[ir] = x
+    return out
+
+
+def _run(func, tasks, workers, progress, done, total):
+    results = []
+    if workers > 1:
+        with ProcessPoolExecutor(workers) as pool:
+            for res in pool.map(func, tasks):
+                results.append(res)
+                done += 1
+                if progress:
+                    progress(done, total)
+    else:
+        for task in tasks:
+            results.append(func(task))
+            done += 1
+            if progress:
+                progress(done, total)
+    return results, done
+
+
+def build_contact(preset, rotor=None, spec=MapSpec(), workers=None, progress=None):
+    """The contact tables of a preset's motor (see module docstring); they do not depend on ``ideal``.
+
+    Returns
+    -------
+    dict
+        Axes, ``fine``, ``coarse`` and ``constants`` of an :class:`OperatingMap`.
+    """
+    p = load_preset(preset, rotor)
+    rotor = p.rotor.key
+    ref = build_motor(preset, rotor=rotor, ideal=True)
+    a_max = _amplitude_max(ref)
+    f_res = float(np.sqrt(ref.stator.lam.real.mean()) / (2.0 * np.pi))
+    f_lo, f_hi = max(ref.drive_band[0], 0.98 * f_res), ref.drive_band[1]
+    frequency = np.linspace(f_lo, f_hi, spec.frequency_points)
+    temperature = np.asarray(spec.temperature, float)
+    amplitudes = a_max * np.geomspace(1.0 / spec.amplitude_span, 1.0, spec.amplitude_points)
+    c_frequency = np.linspace(f_lo, f_hi, spec.coarse_frequency_points)
+    c_temperature = np.asarray(spec.coarse_temperature, float)
+    c_amplitudes = a_max * np.geomspace(1.0 / spec.amplitude_span, 1.0, spec.coarse_amplitude_points)
+    fine_tasks = [(preset, rotor, spec, f, t, tuple(amplitudes)) for f in frequency for t in temperature]
+    coarse_tasks = [(preset, rotor, spec, f, t, tuple(c_amplitudes)) for f in c_frequency for t in c_temperature]
+    total = len(fine_tasks) + len(coarse_tasks)
+    workers = max(1, min(workers or os.cpu_count() or 1, total))
+    # the coarse slices are the slow ones: start them first so the pool stays busy
+    coarse_res, done = _run(_coarse_slice, coarse_tasks, workers, progress, 0, total)
+    fine_res, _ = _run(_fine_slice, fine_tasks, workers, progress, done, total)
+    surface = steady_state.contact_surface(ref)
+    rm = surface.mean_radius
+    constants = {
+        "n_waves": ref.n_waves, "faces": surface.faces, "mu": ref.contact.mu, "preload": ref.contact.preload,
+        "friction_torque": ideal_solver.friction_torque(surface, ref.contact.mu, ref.contact.preload),
+        "crest_factor": float(np.interp(rm, surface.r, surface.vt_s)) / rm,
+        "w_s_mean": float(np.interp(rm, surface.r, surface.w_s)),
+        "w_r_mean": float(np.interp(rm, surface.r, surface.w_r)), "mean_radius": rm,
+        "rotor_inertia": ref.rotor_inertia, "amplitude_max": a_max, "drive_band": list(ref.drive_band),
+        "lowest_stable_hz": ref.lowest_stable_hz, "two_sided": bool(ref.two_sided),
+    }
+    return {
+        "frequency": frequency, "temperature": temperature, "amplitude": amplitudes,
+        "speed_ratio": np.asarray(spec.speed_ratio, float),
+        "fine": np.array(fine_res).reshape(frequency.size, temperature.size, amplitudes.size,
+                                           len(spec.speed_ratio), N_OUT),
+        "coarse_frequency": c_frequency, "coarse_temperature": c_temperature, "coarse_amplitude": c_amplitudes,
+        "rho": np.asarray(spec.rho, float), "coarse_speed_ratio": np.asarray(spec.coarse_speed_ratio, float),
+        "coarse": np.array(coarse_res).reshape(c_frequency.size, c_temperature.size, c_amplitudes.size,
+                                               len(spec.rho), len(spec.coarse_speed_ratio), N_OUT),
+        "constants": constants,
+    }
+
+
+def build_linear(preset, rotor, ideal, voltage, temperature):
+    """Linear stator tables on the (voltage, stator temperature) grid, and the rotor eigenvalues."""
+    tables = {k: [] for k in ("lam_s", "theta", "cp", "theta_sensor", "c_sensor")}
+    lam_r = []
+    for v in voltage:
+        for t in temperature:
+            m = build_motor(preset, rotor=rotor, drive_voltage=v, temperature=t, ideal=ideal)
+            tables["lam_s"].append(m.stator.lam)
+            tables["theta"].append(m.stator.theta)
+            tables["cp"].append(m.stator.cp)
+            if m.stator.theta_sensor is not None:
+                tables["theta_sensor"].append(m.stator.theta_sensor)
+                tables["c_sensor"].append(m.stator.c_sensor)
+            if v == voltage[0]:
+                lam_r.append(m.rotor.lam)
+    shape = (len(voltage), len(temperature))
+    sensor = bool(tables["theta_sensor"])
+    return {
+        "voltage": np.asarray(voltage, float), "lam_s": np.array(tables["lam_s"]).reshape(*shape, 2),
+        "theta": np.array(tables["theta"]).reshape(*shape, 2, 2), "cp": np.array(tables["cp"]).reshape(*shape, 2),
+        "theta_sensor": np.array(tables["theta_sensor"]).reshape(*shape, 2) if sensor else None,
+        "c_sensor": np.array(tables["c_sensor"]).reshape(shape) if sensor else None, "lam_r": np.array(lam_r),
+    }
+
+
+def build(preset, rotor=None, ideal=False, spec=MapSpec(), workers=None, progress=None):
+    """Build the whole map of a preset's motor (no cache); see :func:`load_or_build`.
+
+    Parameters
+    ----------
+    preset : str or Path
+        Preset name or YAML path.
+    rotor : str, optional
+        Rotor key; default the preset's selection.
+    ideal : bool
+        Linear tables with degenerate, aligned modes (True) or the preset's split and rotation (False).
+    spec : MapSpec
+    workers : int, optional
+        Processes (default: the CPU count).
+    progress : callable, optional
+        Called as progress(done, total) after each slice.
+    """
+    key, p = _preset_digest(preset, rotor, ideal, spec)
+    contact = build_contact(preset, p.rotor.key, spec, workers, progress)
+    linear = build_linear(preset, p.rotor.key, ideal, spec.voltage, contact["temperature"])
+    return OperatingMap(key=key, preset=p.name, rotor=p.rotor.key, ideal=ideal, **contact, **linear)
+
+
+def _cached(path, make):
+    """Load the .npz at ``path`` or make (and save) it; a lock file serialises concurrent builders."""
+    import fcntl
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(str(path) + ".lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if path.exists():
+            try:
+                with np.load(path, allow_pickle=False) as data:
+                    return {k: (json.loads(str(data[k])) if k == "constants" else data[k]) for k in data.files}
+            except (OSError, ValueError, KeyError):
+                path.unlink(missing_ok=True)  # corrupt cache entry: rebuild it
+        made = make()
+        arrays = {k: v for k, v in made.items() if v is not None and k != "constants"}
+        if "constants" in made:
+            arrays["constants"] = json.dumps(made["constants"])
+        tmp = Path(str(path) + ".tmp.npz")
+        np.savez_compressed(tmp, **arrays)
+        os.replace(tmp, path)
+        return made
+
+
+def load_or_build(preset, rotor=None, ideal=False, spec=MapSpec(), progress=None, workers=None):
+    """The map of this preset and rotor, its tables taken from the cache (:func:`cache_dir`) or built.
+
+    The contact tables (the slow part, independent of ``ideal``) and the linear tables are cached apart,
+    keyed by the preset's content, the rotor, the grids and :data:`MAP_VERSION`.
+    """
+    key, p = _preset_digest(preset, rotor, ideal, spec)
+    key_c, _ = _preset_digest(preset, rotor, None, spec)
+    stem = f"{p.name}-{p.rotor.key}"
+    contact = _cached(cache_dir() / f"{stem}-contact-{key_c}.npz",
+                      lambda: build_contact(preset, p.rotor.key, spec, workers, progress))
+    linear = _cached(cache_dir() / f"{stem}-linear-{'ideal' if ideal else 'real'}-{key}.npz",
+                     lambda: build_linear(preset, p.rotor.key, ideal, spec.voltage, contact["temperature"]))
+    linear.setdefault("theta_sensor", None)
+    linear.setdefault("c_sensor", None)
+    return OperatingMap(key=key, preset=p.name, rotor=p.rotor.key, ideal=ideal, **contact, **linear)

@@ -1,0 +1,535 @@
+"""The motor in time: stator wave envelope, rotor speed, shaft angle and temperatures.
+
+State and equations (SI, kelvin):
+
+* Stator wave. The B0,N pair z(t) = Re(Z(t) e^{iφ(t)}), φ̇ = ω, with a slowly varying complex envelope Z
+  (relative to phase A's voltage). Dropping Z̈ and ω̇Z from (2.58) gives
+
+      2iω Ż = Θ̃V + F(Z) - (Λ_s - ω²) Z,
+
+  whose fixed point is the harmonic balance (5.17); its decay rate Im λ / 2ω is the modal time constant of
+  the complex eigenvalues (milliseconds). The contact force comes from the operating-point map as
+  F± = k± a± in the wave basis a± = (Z_c ± iZ_s)/2 and is integrated exactly over a step with the
+  coefficients frozen (2x2 matrix exponential), so the stiff contact coupling is stable at any step.
+* Rotor: J dΩ/dt = τ_int(A, ρ, Ω) - τ_load(Ω, θ) (2.40) with the rotor's and the load's inertia, the
+  interface torque from the map; implicit (linearised) Euler, since dτ_int/dΩ makes it stiff. The rotor's
+  modal states and height are slaved (they settle in microseconds). dθ/dt = Ω.
+* Unpowered (no wave), the rotor is held by static friction up to μ f_preload r (times the faces) — a
+  defining feature of these motors — and slides with that torque beyond it (Karnopp stick-slip).
+* Temperatures: the three-node network of :mod:`.thermal`, heated by the loss breakdown; the stator
+  temperature sets Λ_s, Θ̃ and C_p (through the map's linear tables: resonance falls with temperature),
+  the rotor temperature the polymer and rotor response (through the map's temperature axis).
+
+Voltage harmonics and the contact's higher harmonics are not part of the transient model (the steady-state
+non-ideal solver has them); the fundamental of a non-ideal wave is.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import opmap, performance
+from .jit import jit
+from .opmap import ALL_CHANNELS, lookup_kernel
+from .performance import Losses
+from .thermal import ThermalNetwork, heat_split
+
+# state vector layout
+ZC_RE, ZC_IM, ZS_RE, ZS_IM, SPEED, ANGLE, LOCKED = range(7)
+N_STATE = 7
+# per-step outputs of the kernel (last step)
+(O_TORQUE, O_K_RE, O_K_IM, O_KM_RE, O_KM_IM, O_RP_RE, O_RP_IM, O_RM_RE, O_RM_IM, O_HEIGHT, O_NORMAL, O_SHEAR,
+ O_FRICTION, O_ROTOR_LOSS, O_CONTACT, O_STICK, O_CONVERGED, O_DOMINANT, O_RHO, O_SRATIO, O_AMP, O_CLAMPED,
+ O_LOAD) = range(23)
+N_OUT = 23
+
+#: Below this fraction of the map's largest amplitude there is no wave: the rotor is held or slides by
+#: plain friction.
+NO_WAVE = 1e-4
+
+
+@dataclass
+class Load:
+    """Shaft load: τ_load = constant + viscous Ω + stiffness (θ - spring_zero) + external (SetLoad.srv).
+
+    Positive torque opposes positive speed. ``inertia`` adds to the rotor's [kg m^2].
+    """
+
+    constant: float = 0.0
+    viscous: float = 0.0
+    stiffness: float = 0.0
+    spring_zero: float = 0.0
+    external: float = 0.0
+    use_external: bool = False
+    inertia: float = 0.0
+
+    def __post_init__(self):
+        for name in ("constant", "viscous", "stiffness", "spring_zero", "external", "inertia"):
+            if not np.isfinite(getattr(self, name)):
+                raise ValueError(f"load {name} must be finite")
+        if self.viscous < 0 or self.stiffness < 0 or self.inertia < 0:
+            raise ValueError("load viscous, stiffness and inertia must be >= 0")
+
+
+@jit
+def _bilinear(table, g_v, g_t, v, t):
+    """Bilinear interpolation over the (voltage, temperature) axes of a complex table (clamped)."""
+    iv, wv = opmap._bracket(g_v, v)
+    it, wt = opmap._bracket(g_t, t)
+    jv = min(iv + 1, g_v.size - 1)
+    jt = min(it + 1, g_t.size - 1)
+    return ((1 - wv) * ((1 - wt) * table[iv, it] + wt * table[iv, jt])
+            + wv * ((1 - wt) * table[jv, it] + wt * table[jv, jt]))
+
+
+@jit
+def _expm(a):
+    """Matrix exponential of a small real matrix: scaling and squaring with a 14-term Taylor series."""
+    n = a.shape[0]
+    norm = 0.0
+    for i in range(n):
+        row = 0.0
+        for j in range(n):
+            row += abs(a[i, j])
+        norm = max(norm, row)
+    squarings = max(0, int(np.ceil(np.log2(norm))) + 2) if norm > 0.25 else 0
+    x = a / 2.0**squarings
+    result = np.eye(n)
+    term = np.eye(n)
+    for k in range(1, 15):
+        term = term @ x / k
+        result = result + term
+    for _ in range(squarings):
+        result = result @ result
+    return result
+
+
+@jit
+def _real(c, out, r, k):
+    """Write the real 2x2 representation of multiplication by complex c into out[r:r+2, k:k+2]."""
+    out[r, k] = c.real
+    out[r, k + 1] = -c.imag
+    out[r + 1, k] = c.imag
+    out[r + 1, k + 1] = c.real
+
+
+@jit
+def _wave_jacobian(a_major, a_minor, k_major, k_minor, grads, rho, s, crest_sign, jac):
+    """Jacobian (4x4 real) of (F_major, F_minor) = (k_M a_M, k_m a_m) w.r.t. (a_M, a_m).
+
+    k depends on u = ln|a_M|, ρ = |a_m|/|a_M| and s ∝ 1/|a_M|; grads are the map's (d/du, d/dρ, d/ds) of
+    (k_M re, k_M im, k_m re, k_m im) as rows 0..2, columns 0..3.
+    """
+    big = abs(a_major)
+    small = abs(a_minor)
+    for i in range(4):
+        for j in range(4):
+            jac[i, j] = 0.0
+    _real(k_major, jac, 0, 0)
+    _real(k_minor, jac, 2, 2)
+    if big == 0.0:
+        return
+    # derivative rows of the scalar coordinates w.r.t. (Re a_M, Im a_M, Re a_m, Im a_m)
+    du = np.array([a_major.real / big**2, a_major.imag / big**2, 0.0, 0.0])
+    drho = np.array([-rho * a_major.real / big**2, -rho * a_major.imag / big**2, 0.0, 0.0])
+    if small > 0.0:
+        drho[2] = a_minor.real / (small * big)
+        drho[3] = a_minor.imag / (small * big)
+    ds = np.array([-s * a_major.real / big**2, -s * a_major.imag / big**2, 0.0, 0.0])
+    for wave in range(2):
+        a = a_major if wave == 0 else a_minor
+        dk_du = grads[0, 2 * wave] + 1j * grads[0, 2 * wave + 1]
+        dk_drho = grads[1, 2 * wave] + 1j * grads[1, 2 * wave + 1]
+        dk_ds = grads[2, 2 * wave] + 1j * grads[2, 2 * wave + 1]
+        for col in range(4):
+            v = a * (dk_du * du[col] + dk_drho * drho[col] + dk_ds * ds[col])
+            jac[2 * wave, col] += v.real
+            jac[2 * wave + 1, col] += v.imag
+
+
+@jit
+def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, jac, channels):
+    """Map lookup for the present wave and speed.
+
+    Fills ``out`` and, when ``jac`` has shape (4, 4), the real Jacobian of the stator's modal contact force
+    F = (F_c, F_s) with respect to Z = (Z_c, Z_s). Returns (k₊, k₋, τ, dτ/dΩ) in the user frame, with
+    F± = k± a± and a± = (Z_c ± iZ_s)/2.
+    """
+    n_out = opmap.N_OUT
+    res = np.empty(n_out)
+    grads = np.empty((3, n_out))
+    plus = 0.5 * (zc + 1j * zs)
+    minus = 0.5 * (zc - 1j * zs)
+    forward = abs(plus) >= abs(minus)
+    major = abs(plus) if forward else abs(minus)
+    minor = abs(minus) if forward else abs(plus)
+    rho = minor / major if major > 0 else 0.0
+    amp = max(major, a_min)
+    crest = 2.0 * np.pi * freq * crest_factor * amp
+    # forward-dominant frame of the map: the forward wave drives toward -θ (s > 0 when motoring)
+    sign = 1.0 if forward else -1.0
+    s = -sign * speed / crest
+    fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s = maps
+    lookup_kernel(fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s, freq, temp_r, np.log(amp), rho, s,
+                  channels, res, grads)
+    torque = sign * res[opmap.TORQUE]
+    d_torque = -grads[2, opmap.TORQUE] / crest  # dτ/dΩ = sign · dτ/ds · (-sign / Ω_c)
+    k_major = res[opmap.K_PLUS_RE] + 1j * res[opmap.K_PLUS_IM]
+    k_minor = res[opmap.K_MINUS_RE] + 1j * res[opmap.K_MINUS_IM]
+    clamped = 0.0
+    if major > np.exp(f_u[f_u.size - 1]) or freq < f_f[0] or freq > f_f[f_f.size - 1] or temp_r < f_t[0] \
+            or temp_r > f_t[f_t.size - 1]:
+        clamped = 1.0
+    weight = 1.0
+    if major < a_min:  # below the map: blend toward plain sliding friction
+        weight = major / a_min
+        smooth = 1e-3
+        torque = weight * torque - (1.0 - weight) * fric * np.tanh(speed / smooth)
+        d_torque = weight * d_torque - (1.0 - weight) * fric / smooth / np.cosh(speed / smooth) ** 2
+    if channels.size < n_out:  # torque only (speed iterations)
+        return 0j, 0j, torque, d_torque
+    if jac.shape[0] == 4:
+        # map grads for (k_M, k_m), then the Jacobian in the wave basis, then in Z = T a
+        kg = np.empty((3, 4))
+        for r in range(3):
+            kg[r, 0] = grads[r, opmap.K_PLUS_RE]
+            kg[r, 1] = grads[r, opmap.K_PLUS_IM]
+            kg[r, 2] = grads[r, opmap.K_MINUS_RE]
+            kg[r, 3] = grads[r, opmap.K_MINUS_IM]
+            if major < a_min:
+                kg[r, 0] = kg[r, 1] = kg[r, 2] = kg[r, 3] = 0.0
+        a_m = plus if forward else minus
+        a_n = minus if forward else plus
+        jw = np.empty((4, 4))
+        _wave_jacobian(a_m, a_n, k_major, k_minor, kg, rho, s, sign, jw)
+        # reorder (major, minor) → (plus, minus)
+        ja = np.empty((4, 4))
+        order = np.array([0, 1, 2, 3]) if forward else np.array([2, 3, 0, 1])
+        for i in range(4):
+            for j in range(4):
+                ja[order[i], order[j]] = jw[i, j]
+        t = np.zeros((4, 4))  # Z = T a: Z_c = a+ + a-, Z_s = -i a+ + i a-
+        _real(1.0 + 0j, t, 0, 0)
+        _real(1.0 + 0j, t, 0, 2)
+        _real(-1j, t, 2, 0)
+        _real(1j, t, 2, 2)
+        ti = np.zeros((4, 4))  # a = T⁻¹ Z: a± = (Z_c ± i Z_s)/2
+        _real(0.5 + 0j, ti, 0, 0)
+        _real(0.5j, ti, 0, 2)
+        _real(0.5 + 0j, ti, 2, 0)
+        _real(-0.5j, ti, 2, 2)
+        jz = t @ ja @ ti
+        for i in range(4):
+            for j in range(4):
+                jac[i, j] = jz[i, j]
+    out[O_TORQUE] = torque
+    out[O_K_RE] = k_major.real
+    out[O_K_IM] = k_major.imag
+    out[O_KM_RE] = k_minor.real
+    out[O_KM_IM] = k_minor.imag
+    out[O_RP_RE] = res[opmap.R_PLUS_RE]
+    out[O_RP_IM] = res[opmap.R_PLUS_IM]
+    out[O_RM_RE] = res[opmap.R_MINUS_RE]
+    out[O_RM_IM] = res[opmap.R_MINUS_IM]
+    out[O_HEIGHT] = res[opmap.HEIGHT]
+    w2 = weight * weight
+    out[O_NORMAL] = w2 * res[opmap.LOSS_NORMAL]
+    out[O_SHEAR] = w2 * res[opmap.LOSS_SHEAR]
+    out[O_FRICTION] = weight * res[opmap.LOSS_FRICTION] + (1.0 - weight) * fric * abs(speed)
+    out[O_ROTOR_LOSS] = w2 * res[opmap.LOSS_ROTOR]
+    out[O_CONTACT] = res[opmap.CONTACT]
+    out[O_STICK] = res[opmap.STICK]
+    out[O_CONVERGED] = res[opmap.CONVERGED]
+    out[O_DOMINANT] = sign
+    out[O_RHO] = rho
+    out[O_SRATIO] = s
+    out[O_AMP] = major
+    out[O_CLAMPED] = clamped
+    if forward:
+        return k_major, k_minor, torque, d_torque
+    return k_minor, k_major, torque, d_torque
+
+
+_TORQUE_ONLY = np.array([opmap.TORQUE])
+#: Channels the envelope step needs; the rest are looked up once per :meth:`MotorSimulator.step` call.
+_WAVE_CHANNELS = np.array([opmap.K_PLUS_RE, opmap.K_PLUS_IM, opmap.K_MINUS_RE, opmap.K_MINUS_IM, opmap.TORQUE])
+
+
+@jit
+def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, freq, enabled, temp_s, temp_r,
+             crest_factor, a_min, fric, inertia, load, out):
+    """Integrate ``n_steps`` steps of ``dt`` [s] with constant drive and temperatures (see module docstring).
+
+    The envelope takes exponential Rosenbrock-Euler steps, y' = y + dt φ₁(dt J) G(y) with the Jacobian J of
+    its right-hand side G (exact for the linear part, stable for the stiff contact coupling); the speed
+    takes an implicit Euler step against the map's torque (:func:`_implicit_speed`).
+    load = (constant, viscous, stiffness, spring_zero, external); out receives the last step's map outputs.
+    """
+    omega = 2.0 * np.pi * freq
+    amp_v = max(abs(v_a), abs(v_b))
+    lam = _bilinear(lam_tab, g_v, g_ts, amp_v, temp_s)
+    theta = _bilinear(theta_tab, g_v, g_ts, amp_v, temp_s)
+    q = np.zeros(2, np.complex128)
+    a_top = np.exp(maps[3][maps[3].size - 1])
+    if enabled:
+        q[0] = theta[0, 0] * v_a + theta[0, 1] * v_b
+        q[1] = theta[1, 0] * v_a + theta[1, 1] * v_b
+    c = -1j / (2.0 * omega)
+    jf = np.empty((4, 4))
+    big = np.zeros((5, 5))
+    no_jac = np.empty((0, 0))
+    detune = np.zeros((4, 4))
+    _real(omega * omega - lam[0], detune, 0, 0)
+    _real(omega * omega - lam[1], detune, 2, 2)
+    rc = np.zeros((4, 4))
+    _real(c, rc, 0, 0)
+    _real(c, rc, 2, 2)
+    for _ in range(n_steps):
+        zc = state[ZC_RE] + 1j * state[ZC_IM]
+        zs = state[ZS_RE] + 1j * state[ZS_IM]
+        speed = state[SPEED]
+        k_plus, k_minus, torque, d_torque = _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric,
+                                                     out, jf, _WAVE_CHANNELS)
+        # G(Z) = c (Q + F(Z) + (ω² - Λ) Z), F(Z) = K Z with K = [[p, r], [-r, p]] (wave basis → c, s)
+        p = 0.5 * (k_plus + k_minus)
+        r = 0.5j * (k_plus - k_minus)
+        g_c = c * (q[0] + p * zc + r * zs + (omega * omega - lam[0]) * zc)
+        g_s_ = c * (q[1] - r * zc + p * zs + (omega * omega - lam[1]) * zs)
+        # J_G = R(c) (J_F + diag(R(ω² - λ_c), R(ω² - λ_s)))
+        jg = rc @ (jf + detune)
+        for i in range(4):
+            for j in range(4):
+                big[i, j] = dt * jg[i, j]
+        big[0, 4] = dt * g_c.real
+        big[1, 4] = dt * g_c.imag
+        big[2, 4] = dt * g_s_.real
+        big[3, 4] = dt * g_s_.imag
+        e = _expm(big)
+        state[ZC_RE] += e[0, 4]
+        state[ZC_IM] += e[1, 4]
+        state[ZS_RE] += e[2, 4]
+        state[ZS_IM] += e[3, 4]
+        zc = state[ZC_RE] + 1j * state[ZC_IM]
+        zs = state[ZS_RE] + 1j * state[ZS_IM]
+
+        angle = state[ANGLE]
+        t_load = load[0] + load[1] * speed + load[2] * (angle - load[3]) + load[4]
+        out[O_LOAD] = t_load
+        wave = out[O_AMP] >= NO_WAVE * a_top
+        if not wave and (state[LOCKED] > 0.5 or abs(speed) < 1e-9) and abs(t_load) <= fric:
+            # static friction holds the shaft while the load is within its capacity (Karnopp)
+            state[LOCKED] = 1.0
+            state[SPEED] = 0.0
+            out[O_TORQUE] = t_load
+            continue
+        state[LOCKED] = 0.0
+        new_speed = _implicit_speed(speed, angle, dt, inertia, load, fric, wave, maps, freq, temp_r, zc, zs,
+                                    crest_factor, a_min, out, no_jac)
+        state[SPEED] = new_speed
+        state[ANGLE] = angle + 0.5 * dt * (speed + new_speed)
+        out[O_LOAD] = load[0] + load[1] * new_speed + load[2] * (state[ANGLE] - load[3]) + load[4]
+    # every output channel (losses, rotor response, fractions) for the final state
+    torque_out, load_out = out[O_TORQUE], out[O_LOAD]
+    _contact(maps, freq, temp_r, state[ZC_RE] + 1j * state[ZC_IM], state[ZS_RE] + 1j * state[ZS_IM], state[SPEED],
+             crest_factor, a_min, fric, out, no_jac, ALL_CHANNELS)
+    if state[LOCKED] > 0.5:
+        out[O_TORQUE] = torque_out
+    out[O_LOAD] = load_out
+
+
+@jit
+def _implicit_speed(speed, angle, dt, inertia, load, fric, wave, maps, freq, temp_r, zc, zs, crest_factor, a_min,
+                    out, no_jac):
+    """Backward Euler for J dΩ/dt = τ_int(Ω) - τ_load(Ω, θ): the root of the monotone
+    g(x) = J (x - Ω)/dt - τ_int(x) + τ_load(x), by Newton's method safeguarded by bisection.
+
+    The mechanical time constant J/|dτ_int/dΩ| is sub-millisecond, so the speed is solved implicitly
+    against the map's whole torque-speed relation, not a linearisation of it.
+    """
+    # τ_load at the end of the step, with θ advanced by the trapezoid: linear in x
+    rest = load[0] + load[2] * (angle + 0.5 * dt * speed - load[3]) + load[4]
+    slope = load[1] + 0.5 * dt * load[2]
+    inv = inertia / dt
+    bound = 1.01 * fric  # the interface torque never exceeds full sliding
+    lo = (inv * speed - bound - rest) / (inv + slope)
+    hi = (inv * speed + bound - rest) / (inv + slope)
+    x = speed
+    for _ in range(60):
+        torque, d_torque = _contact(maps, freq, temp_r, zc, zs, x, crest_factor, a_min, fric, out, no_jac,
+                                    _TORQUE_ONLY)[2:]
+        g = inv * (x - speed) - torque + rest + slope * x
+        if abs(g) <= 1e-9 * bound:
+            break
+        if g > 0.0:
+            hi = x
+        else:
+            lo = x
+        step = g / (inv - d_torque + slope)
+        nxt = x - step
+        if not (lo < nxt < hi):
+            nxt = 0.5 * (lo + hi)
+        if hi - lo <= 1e-12 * (1.0 + abs(x)):
+            break
+        x = nxt
+    if not wave and speed != 0.0 and x * speed < 0.0:
+        x = 0.0  # sliding friction stops the shaft; it does not reverse it
+    return x
+
+
+class MotorSimulator:
+    """Time-domain motor on an operating-point map (module docstring).
+
+    Parameters
+    ----------
+    opmap : opmap.OperatingMap
+    thermal : thermal.ThermalParameters
+    dt : float
+        Physics step [s].
+    ambient : float
+        Ambient temperature [K].
+    forced_air : bool
+    air_temperature : float, optional
+        Cooling-air temperature [K] (default: ambient).
+    polymer_offset : float
+        Rotor-node temperature → polymer temperature offset [K] (0: the rotor node is the polymer).
+    """
+
+    def __init__(self, opmap_, thermal, dt=1e-3, ambient=295.15, forced_air=False, air_temperature=None):
+        self.map = opmap_
+        self.dt = float(dt)
+        self.thermal = ThermalNetwork(thermal, ambient, forced_air, air_temperature)
+        self.state = np.zeros(N_STATE)
+        self.out = np.zeros(N_OUT)
+        self.drive = None  # output off
+        self._frequency = float(opmap_.frequency.mean())  # carrier kept when the output is off
+        self.load = Load()
+        self.time = 0.0
+        c = opmap_.constants
+        self._crest = float(c["crest_factor"])
+        self._fric = float(c["friction_torque"])
+        self._a_min = float(opmap_.amplitude[0])
+        self._tables = (np.ascontiguousarray(opmap_.lam_s), np.ascontiguousarray(opmap_.theta))
+        self._maps = opmap_.kernel_arrays()
+        self._g_v = np.ascontiguousarray(opmap_.voltage, dtype=float)
+        self._g_ts = np.ascontiguousarray(opmap_.temperature, dtype=float)
+        self._settle_outputs()
+
+    # ---- inputs -------------------------------------------------------------------------------------
+    def set_drive(self, drive):
+        """Apply a :class:`~.drive.Drive` from now on (its fundamental), or None: output off."""
+        self.drive = drive
+        if drive is not None:
+            self._frequency = float(drive.frequency)
+        self._refresh()
+
+    @property
+    def frequency(self):
+        """Drive frequency [Hz] (the last one applied while the output is off)."""
+        return self._frequency
+
+    def set_load(self, load):
+        self.load = load
+
+    def reset(self, keep_position=False):
+        """Rotor at rest, no wave, temperatures to ambient."""
+        angle = self.state[ANGLE]
+        self.state[:] = 0.0
+        if keep_position:
+            self.state[ANGLE] = angle
+        self.thermal.reset()
+        self._settle_outputs()
+
+    # ---- stepping -----------------------------------------------------------------------------------
+    @property
+    def inertia(self):
+        return float(self.map.constants["rotor_inertia"]) + self.load.inertia
+
+    def step(self, n_steps=1):
+        """Advance ``n_steps`` physics steps; temperatures and linear data are updated once per call."""
+        temps = self.thermal.temperatures
+        ld = self.load
+        load = np.array([ld.constant, ld.viscous, ld.stiffness, ld.spring_zero,
+                         ld.external if ld.use_external else 0.0])
+        v_a, v_b = self.voltages()
+        _advance(self.state, int(n_steps), self.dt, self._maps, self._g_v, self._g_ts, self._tables[0],
+                 self._tables[1], complex(v_a), complex(v_b), self._frequency, self.drive is not None,
+                 float(temps[0]), float(temps[1]), self._crest, self._a_min, self._fric, self.inertia, load,
+                 self.out)
+        elapsed = n_steps * self.dt
+        self.time += elapsed
+        self._refresh()
+        self.thermal.step(heat_split(self._losses), elapsed)
+
+    def _refresh(self):
+        """Recompute the electrical quantities and losses of the present state (cached until it changes)."""
+        self._electrical = self._compute_electrical()
+        e, o = self._electrical, self.out
+        self._losses = Losses(dielectric=e["dielectric"], piezoelectric=e["piezoelectric"], stator=e["stator_loss"],
+                              rotor=float(o[O_ROTOR_LOSS]), polymer_normal=float(o[O_NORMAL]),
+                              polymer_shear=float(o[O_SHEAR]), friction=float(o[O_FRICTION]))
+
+    def _settle_outputs(self):
+        """Fill the map outputs for the present state without advancing time."""
+        self.step(0)
+
+    # ---- outputs ------------------------------------------------------------------------------------
+    def linear(self):
+        """(λ_s, Θ̃, C_p, Θ̃_sensor, C_sensor) at the present drive level and stator temperature."""
+        m = self.map
+        v = 0.0 if self.drive is None else max(self.drive.amplitude_a, self.drive.amplitude_b)
+        t = self.thermal.temperatures[0]
+        g_t, g_v = self._g_ts, self._g_v
+        lam = _bilinear(self._tables[0], g_v, g_t, v, t)
+        theta = _bilinear(self._tables[1], g_v, g_t, v, t)
+        cp = _bilinear(np.ascontiguousarray(m.cp), g_v, g_t, v, t)
+        if m.theta_sensor is None:
+            return lam, theta, cp, None, None
+        sens = _bilinear(np.ascontiguousarray(m.theta_sensor), g_v, g_t, v, t)
+        c_s = complex(_bilinear(np.ascontiguousarray(m.c_sensor), g_v, g_t, v, t))
+        return lam, theta, cp, sens, c_s
+
+    @property
+    def stator_modal(self):
+        s = self.state
+        return np.array([s[ZC_RE] + 1j * s[ZC_IM], s[ZS_RE] + 1j * s[ZS_IM]])
+
+    def voltages(self):
+        """Fundamental phasors (V_A, V_B) applied [V]; zero with the output off."""
+        if self.drive is None:
+            return np.zeros(2, complex)
+        return self.drive.phasors()
+
+    def electrical(self):
+        """Electrical quantities: voltages, currents (2.74), sensor voltage (2.61), powers [SI, complex]."""
+        return self._electrical
+
+    def losses(self):
+        """Loss breakdown [W] at the present state (:class:`~.performance.Losses`)."""
+        return self._losses
+
+    def _compute_electrical(self):
+        lam, theta, cp, sens, c_s = self.linear()
+        z = self.stator_modal
+        v = self.voltages()
+        omega = 2.0 * np.pi * self._frequency
+        p_em = performance.electromechanical_power(omega, v, theta, z)
+        p_diel = performance.dielectric_power(omega, v, cp)
+        return {
+            "voltage": v, "current": performance.currents(omega, v, theta, cp, z)[0],
+            "sensor": None if sens is None else complex(performance.sensor_voltage(sens, c_s, z)),
+            "input_power": p_em + p_diel, "dielectric": p_diel,
+            "piezoelectric": p_em - performance.coupling_work(omega, v, theta, z),
+            "stator_loss": performance.vibration_power(omega, lam, z), "lam": lam,
+        }
+
+    def rotor_modal(self):
+        """Rotor pair (Z_c, Z_s) from the slaved rotor waves b± = r± a± [m kg^½]."""
+        z = self.stator_modal
+        plus, minus = 0.5 * (z[0] + 1j * z[1]), 0.5 * (z[0] - 1j * z[1])
+        o = self.out
+        r_major = o[O_RP_RE] + 1j * o[O_RP_IM]
+        r_minor = o[O_RM_RE] + 1j * o[O_RM_IM]
+        forward = o[O_DOMINANT] > 0
+        b_plus = (r_major if forward else r_minor) * plus
+        b_minus = (r_minor if forward else r_major) * minus
+        return np.array([b_plus + b_minus, -1j * (b_plus - b_minus)])
