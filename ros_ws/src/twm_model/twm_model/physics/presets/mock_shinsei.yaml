@@ -125,3 +125,16 @@ drive:
   # allowed drive band [Hz] for the driver (judgement: from just below the 30 C stator resonance to
   # ~15 % above it, the operating side of a TWM); the rotor's lowest_stable_hz is a protection input.
   band_hz: [39300.0, 46000.0]
+
+thermal:
+  # Same construction and housing as the USR60 (3.1.2: identical stator geometry, authentic Shinsei housing);
+  # see usr60.yaml for the derivation of each constant. Not fitted to Table 4.1.
+  c_stator: 33.0            # [J/K]
+  c_rotor: 20.0             # [J/K]
+  c_housing: 112.0          # [J/K]
+  g_stator_housing: 0.40    # [W/K]
+  g_rotor_housing: 0.10     # [W/K]
+  g_stator_rotor: 0.20      # [W/K]
+  g_housing_ambient: 0.23   # [W/K]
+  g_stator_air: 0.40        # [W/K]
+  g_rotor_air: 0.20         # [W/K]

@@ -164,3 +164,16 @@ contact:
 
 drive:
   band_hz: [29000.0, 34000.0]    # judgement: just below resonance to ~15 % above
+
+thermal:
+  # Lumped network of physics/thermal.py; estimates from the construction of 3.1.3 (see usr60.yaml for the
+  # method). Not fitted to Table 4.1.
+  c_stator: 72.0            # [J/K] phosphor bronze body 166 g (model) x 380 + two PZT rings ~12 g x 420
+  c_rotor: 35.0             # [J/K] Al rotor 25 g x 896 + steel shaft/spring ~28 g x 460
+  c_housing: 171.0          # [J/K] Al caps + polycarbonate wall: 420 g - stator - rotor - shaft/bearings ~190 g
+  g_stator_housing: 0.80    # [W/K] 2 mm web and multi-stepped hub bolted at three points (judgement)
+  g_rotor_housing: 0.12     # [W/K] spring, silicone rubber rings, shaft and bearing (judgement)
+  g_stator_rotor: 0.30      # [W/K] polymer in contact over the larger annulus
+  g_housing_ambient: 0.30   # [W/K] h ~12 W/(m^2 K) over ~0.025 m^2
+  g_stator_air: 0.70        # [W/K] forced air around and under the stator and through the teeth (Figure 3.40a)
+  g_rotor_air: 0.30         # [W/K] inlet jet on the rotor (Figure 3.39)

@@ -156,3 +156,17 @@ contact:
 
 drive:
   band_hz: [29000.0, 34000.0]    # judgement: just below resonance to ~15 % above
+
+thermal:
+  # Lumped network of physics/thermal.py; estimates from the construction of 3.1.4 (see usr60.yaml for the
+  # method): the stator spins on the shaft, so its path to the housing runs through shaft and bearings, and
+  # the housing is polycarbonate. The rotor node lumps both rotors. Not fitted to Table 4.1.
+  c_stator: 72.0            # [J/K] as the one-sided stator
+  c_rotor: 50.0             # [J/K] two Al rotors 2 x 23 g x 896 + Belleville springs
+  c_housing: 140.0          # [J/K] polycarbonate housing ~115 g x 1200
+  g_stator_housing: 0.15    # [W/K] shaft, brushes and two small bearings (judgement)
+  g_rotor_housing: 0.30     # [W/K] both rotors through rubber shims and springs to the caps
+  g_stator_rotor: 0.50      # [W/K] polymer in contact on both faces
+  g_housing_ambient: 0.28   # [W/K] h ~12 W/(m^2 K) over ~0.023 m^2
+  g_stator_air: 0.70        # [W/K] single air path across both stator faces and through the teeth (Figure 3.40b)
+  g_rotor_air: 0.30         # [W/K]

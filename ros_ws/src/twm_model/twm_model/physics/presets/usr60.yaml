@@ -170,3 +170,19 @@ drive:
   # allowed drive band [Hz] for the driver (judgement: from just below the 30 C stator resonance to
   # ~15 % above it, the operating side of a TWM); the rotor's lowest_stable_hz is a protection input.
   band_hz: [38500.0, 45000.0]
+
+thermal:
+  # Lumped network of physics/thermal.py (stator, rotor, housing nodes). Capacities are mass x specific heat;
+  # conductances are estimates from the construction of 3.1.1 and the heat paths of 3.4.2, checked against the
+  # Figure 3.41 narrative (uncooled: nearly linear rise, no levelling after 5 min, 50-65 C after extended
+  # running, housing up to 65 C; forced air: levels near 30 C within 4-5 min). Not fitted to Table 4.1.
+  c_stator: 33.0            # [J/K] phosphor bronze body 82 g (model) x 380 J/(kg K) + PZT ring ~5 g x 420
+  c_rotor: 20.0             # [J/K] Al rotor 12 g x 896 + steel shaft/Belleville spring ~20 g x 460
+  c_housing: 112.0          # [J/K] cast Al housing: 240 g motor - stator - rotor - shaft/bearings = ~125 g x 900
+  g_stator_housing: 0.40    # [W/K] conduction through the 0.8 mm flange (2 pi k t / ln(r2/r1) = 0.57 W/K,
+                            # k = 70 W/(m K)) in series with the bolted hub contact (~1.3 W/K)
+  g_rotor_housing: 0.10     # [W/K] Belleville spring, shaft flange and ball bearing (poor path, judgement)
+  g_stator_rotor: 0.20      # [W/K] through the polymer in contact: k ~0.3 W/(m K), ~1e-4 m^2 in contact / 0.18 mm
+  g_housing_ambient: 0.23   # [W/K] natural convection + radiation, h ~12 W/(m^2 K) over ~0.015 m^2, plus the mount
+  g_stator_air: 0.40        # [W/K] forced air over the stator faces and teeth, h ~65 W/(m^2 K) over ~0.006 m^2
+  g_rotor_air: 0.20         # [W/K] forced air impinging on the rotor (3.4.2: the jet hits the rotor first)
