@@ -14,7 +14,7 @@ PYTEST_ARGS ?=
 .PHONY: help setup test lint pytest demo lock clean
 
 help:
-	@echo "make demo    run the main job (not implemented yet: prints what it will do and fails)"
+	@echo "make demo    set up if needed, then the main job: run the default scenario headless, record, convert, summarise"
 	@echo "make test    set up if needed, then ruff and the whole pytest suite"
 	@echo "make setup   create .venv and install everything, pinned (idempotent, fast when up to date)"
 	@echo "make lint    ruff only"
@@ -34,8 +34,9 @@ test: setup
 	$(VENV_ENV) $(VENV)/bin/ruff check .
 	$(VENV_ENV) TWM_FORBID_SKIPS=1 $(PY) -m pytest $(PYTEST_ARGS)
 
+# Operating-point maps are cached where the tests cache them (built once per checkout, reused by both).
 demo: setup
-	$(VENV_ENV) $(VENV)/bin/twm demo
+	$(VENV_ENV) TWM_MAP_CACHE="$${TWM_MAP_CACHE:-$(CURDIR)/.cache/maps}" $(VENV)/bin/twm demo
 
 lock:
 	bash scripts/lock.sh

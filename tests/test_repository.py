@@ -52,12 +52,14 @@ def test_makefile_targets_exist():
     assert {"setup", "test", "demo", "lint", "lock", "clean"} <= targets
 
 
-def test_make_demo_prints_the_plan_and_fails():
+def test_make_demo_runs_twm_demo_after_setup():
+    """`make demo` is `twm demo` (the job itself is tested by twm_tools' tests; a dry run here)."""
     env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
-    r = subprocess.run(["make", "-s", "demo"], cwd=ROOT, capture_output=True, text=True, env=env, timeout=300)
-    assert r.returncode != 0
-    assert "twm demo will:" in r.stdout and "runs/" in r.stdout
-    assert "not implemented yet" in r.stderr
+    r = subprocess.run(["make", "-n", "demo"], cwd=ROOT, capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert any("scripts/setup.sh" in line for line in lines), r.stdout
+    assert lines[-1].rstrip().endswith("twm demo"), r.stdout
 
 
 def test_ruff_is_configured_in_exactly_one_place():

@@ -59,21 +59,33 @@ def test_each_command_module_registers_one_subcommand_named_after_it():
         assert callable(sub.choices[name].get_default("func"))  # commands may require arguments
 
 
-def test_demo_prints_the_plan_and_exits_2():
-    r = run_twm("demo")
-    assert r.returncode == 2
+def test_demo_help_says_what_it_does():
+    r = run_twm("demo", "--help")
+    assert r.returncode == 0, r.stderr
     out = r.stdout
     for needle in ("USR60", "Shinsei", "headless", "runs/", ".rrd", "PNG"):
-        assert needle in out, f"{needle!r} missing from the demo plan:\n{out}"
-    assert "not implemented yet" in r.stderr
+        assert needle in out, f"{needle!r} missing from twm demo --help:\n{out}"
 
 
-def test_demo_writes_nothing(tmp_path):
-    run_twm("demo", cwd=tmp_path)
+def test_demo_with_an_unknown_scenario_fails_clearly_and_writes_nothing(tmp_path):
+    r = run_twm("demo", "--scenario", "no_such_scenario", cwd=tmp_path)
+    assert r.returncode == 2
+    assert "no scenario named 'no_such_scenario'" in r.stderr
     assert list(pathlib.Path(tmp_path).iterdir()) == []
 
 
-@pytest.mark.parametrize("argv", [["no-such-command"], [], ["demo", "--no-such-option"]])
+def test_run_lists_and_shows_scenarios():
+    r = run_twm("run", "--list")
+    assert r.returncode == 0, r.stderr
+    assert "demo" in r.stdout and "fig3_41_uncooled" in r.stdout
+    r = run_twm("run", "fig3_41_uncooled", "--show")
+    assert r.returncode == 0, r.stderr
+    assert "cooling=forced_air" in r.stdout and "300.000" in r.stdout
+    r = run_twm("run", "demo", "--set", "nonsense")
+    assert r.returncode == 2 and "model.PARAM=VALUE" in r.stderr
+
+
+@pytest.mark.parametrize("argv", [["no-such-command"], [], ["demo", "--no-such-option"], ["replay"]])
 def test_bad_input_is_an_error_with_a_message(argv, capsys):
     with pytest.raises(SystemExit) as exc:
         cli.main(argv)

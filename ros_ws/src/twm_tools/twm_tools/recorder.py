@@ -177,6 +177,24 @@ class Recorder:
         publish_time = info.get("source_timestamp") if isinstance(info, dict) else None
         self.writer.write(topic, data, log_time, publish_time=publish_time or log_time)
 
+    def write(self, topic: str, msg, log_time: int, type_name: str | None = None):
+        """Write a message straight into the bag (no DDS round trip): for what this process publishes itself.
+
+        ``msg`` is a message instance or its CDR bytes (then ``type_name`` is required).
+        """
+        from rclpy.serialization import serialize_message
+
+        if self.closed:
+            return
+        if isinstance(msg, (bytes, bytearray)):
+            data = bytes(msg)
+        else:
+            data = serialize_message(msg)
+            type_name = type_name or ros_types.type_name_of(msg)
+        if topic not in self.writer.topics:
+            self.writer.add_topic(topic, type_name)
+        self.writer.write(topic, data, int(log_time))
+
     @property
     def message_count(self) -> int:
         return self.writer.message_count

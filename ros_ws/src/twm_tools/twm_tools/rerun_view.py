@@ -21,6 +21,7 @@ ring turn with the true shaft angle.
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import re
 import threading
@@ -272,6 +273,13 @@ class RerunLogger:
             self._driver_events(msg, ns)
         elif type_name == "diagnostic_msgs/msg/DiagnosticArray":
             self._diagnostics(msg, ns)
+        elif type_name == "std_msgs/msg/String":  # the scenario runner's events (JSON with a "text")
+            try:
+                text = json.loads(msg.data).get("text") or msg.data
+            except (ValueError, AttributeError):
+                text = msg.data
+            self._set_time(ns)
+            self.rec.log("/log/scenario", rr.TextLog(f"scenario: {text}", level="INFO"))
 
     def _driver_events(self, msg, ns):
         name = msg.state_name or (STATE_NAMES[msg.state] if msg.state < len(STATE_NAMES) else str(msg.state))
@@ -317,8 +325,9 @@ class RerunLogger:
         phase = self._frames * self.phase_step
         self._frames += 1
         r, th = self.radius, self.theta
-        ws = self.exaggeration * self.wave_shape(msg.stator_modal, msg.stator_amplitude, phase)
-        wr = self.exaggeration * self.wave_shape(msg.rotor_modal, msg.rotor_amplitude, phase)
+        cap = 0.5 * r  # a diverging model must not wreck the view
+        ws = np.clip(self.exaggeration * self.wave_shape(msg.stator_modal, msg.stator_amplitude, phase), -cap, cap)
+        wr = np.clip(self.exaggeration * self.wave_shape(msg.rotor_modal, msg.rotor_amplitude, phase), -cap, cap)
         stator = np.c_[r * np.cos(th), r * np.sin(th), ws]
         rotor = np.c_[r * np.cos(th), r * np.sin(th), self.rotor_offset + wr]
         marks_angle = msg.position + np.arange(6) * (2 * np.pi / 6)
@@ -378,7 +387,9 @@ def convert(bag_path, rrd_path, *, application_id="twm", progress=None, **logger
     return logger.counts
 
 
-_EVENT_TYPES = {"twm_msgs/msg/MotorState", "twm_msgs/msg/DriverStatus", "diagnostic_msgs/msg/DiagnosticArray"}
+_EVENT_TYPES = {
+    "twm_msgs/msg/MotorState", "twm_msgs/msg/DriverStatus", "diagnostic_msgs/msg/DiagnosticArray", "std_msgs/msg/String",
+}
 
 
 def read_rrd(rrd_path) -> dict[str, int]:

@@ -1,0 +1,142 @@
+"""``twm run SCENARIO``: run a scenario against the model and driver nodes, recording everything."""
+
+import argparse
+import pathlib
+import sys
+import time
+
+RUN_HELP = """\
+Run SCENARIO (a shipped name, see --list, or a YAML file) against fresh twm_model and twm_driver nodes and
+record every twm topic to runs/<scenario>-<timestamp>/bag/. Headless stepping by default (as fast as the
+machine allows, deterministic, in a private ROS domain); --realtime runs on the wall clock in your ROS
+domain, so other tools (twm view --live, twm record) can watch it. The scenario format is described in
+twm_tools/scenario.py and the README."""
+
+
+def register(subparsers):
+    parser = subparsers.add_parser(
+        "run",
+        help="run a scenario (headless stepping or --realtime), recording it under runs/",
+        description=RUN_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument("scenario", nargs="?", help="shipped scenario name or path to a scenario YAML file")
+    parser.add_argument("--list", action="store_true", help="list the shipped scenarios and exit")
+    parser.add_argument("--show", action="store_true", help="print the scenario's timeline and exit")
+    parser.add_argument("--realtime", action="store_true", help="run on the wall clock (model mode realtime)")
+    parser.add_argument("-o", "--output", help="run directory (default: runs/<scenario>-<timestamp>)")
+    parser.add_argument("--domain-id", type=int, help="ROS domain (default: private for stepping, yours for realtime)")
+    parser.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
+                        help="override a start parameter, e.g. model.ambient_temperature=30 or driver.encoder=true")
+    parser.add_argument("--rrd", action="store_true", help="also convert the bag to run.rrd for Rerun")
+    parser.add_argument("--summary", action="store_true", help="also save summary.png")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def parse_overrides(items):
+    import yaml
+
+    model, driver = {}, {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        node, dot, name = key.partition(".")
+        if not sep or not dot or node not in ("model", "driver") or not name:
+            raise ValueError(f"--set {item!r}: expected model.PARAM=VALUE or driver.PARAM=VALUE")
+        parsed = yaml.safe_load(value) if value else ""
+        if not isinstance(parsed, (bool, int, float, str)):
+            parsed = value
+        (model if node == "model" else driver)[name] = parsed
+    return model, driver
+
+
+def outputs(result, *, rrd=False, summary=False, screenshot=False, progress=True):
+    """Convert/plot a finished run; returns {label: path} of what exists."""
+    files = {"run directory": result.run_dir, "bag (rosbag2 MCAP)": result.bag}
+    if rrd:
+        from tqdm import tqdm
+
+        from twm_tools.rerun_view import convert
+
+        rrd_path = result.run_dir / "run.rrd"
+        bar = tqdm(total=0, unit="msg", desc="converting to .rrd", file=sys.stderr, leave=False, disable=not progress)
+
+        def on_progress(done, total):
+            bar.total = total
+            bar.n = done
+            bar.refresh()
+
+        convert(result.bag, rrd_path, progress=on_progress)
+        bar.close()
+        files["Rerun recording"] = rrd_path
+        if screenshot:
+            from twm_tools.rerun_view import screenshot as take
+
+            try:
+                files["Rerun screenshot"] = pathlib.Path(take(rrd_path, result.run_dir / "rerun.png"))
+            except Exception as exc:  # noqa: BLE001 - the screenshot is a bonus; say why it is missing
+                sys.stderr.write(f"(no Rerun screenshot: {str(exc).splitlines()[0]})\n")
+    if summary:
+        from twm_tools.summary import plot
+
+        files["summary figure"] = pathlib.Path(plot(result.bag, result.run_dir / "summary.png",
+                                                    title=f"{result.scenario} ({result.mode})"))
+    return files
+
+
+def print_outputs(files, elapsed=None):
+    width = max(len(k) for k in files)
+    for label, path in files.items():
+        print(f"  {label:<{width}}  {path}")
+    print("Open them with:")
+    if "Rerun recording" in files:
+        print(f"  rerun {files['Rerun recording']}          # the Rerun viewer (pip package rerun-sdk, in .venv/bin)")
+    print(f"  twm view {files['run directory']}        # the same, converting the bag first if needed")
+    print(f"  twm bag info {files['bag (rosbag2 MCAP)']}")
+    print(f"  twm replay {files['bag (rosbag2 MCAP)']}     # publish it again into a graph")
+    if "summary figure" in files:
+        print(f"  xdg-open {files['summary figure']}")
+
+
+def run(args):
+    from twm_tools import scenario as scenarios
+
+    if args.list:
+        for name in scenarios.packaged():
+            s = scenarios.load(name)
+            print(f"{name:<20} {s.duration:>7g} s  {s.description}")
+        return 0
+    if not args.scenario:
+        sys.stderr.write("twm run: name a scenario (twm run --list shows the shipped ones)\n")
+        return 2
+    try:
+        scenario = scenarios.load(args.scenario)
+        model, driver = parse_overrides(args.set)
+    except (scenarios.ScenarioError, ValueError) as exc:
+        sys.stderr.write(f"twm run: {exc}\n")
+        return 2
+    if args.show:
+        print(scenario.summary())
+        return 0
+    from twm_tools.scenario_runner import RunError, ScenarioRunner
+
+    runner = ScenarioRunner(scenario, mode="realtime" if args.realtime else "stepping", run_dir=args.output,
+                            domain_id=args.domain_id, model_params=model, driver_params=driver,
+                            progress=not args.no_progress)
+    started = time.monotonic()
+    print(f"Running {scenario.name} ({runner.mode}, {scenario.duration:g} s of motor time) into {runner.run_dir}",
+          flush=True)
+    try:
+        result = runner.run()
+    except RunError as exc:
+        sys.stderr.write(f"twm run: {exc}\n")
+        return 1
+    except KeyboardInterrupt:
+        sys.stderr.write(f"twm run: interrupted; what was recorded is in {runner.run_dir}\n")
+        return 130
+    print(f"Ran {result.sim_duration:.2f} s of {scenario.name} in {result.wall_time:.1f} s wall time "
+          f"({result.ticks} steps, {result.messages} messages recorded)")
+    files = outputs(result, rrd=args.rrd, summary=args.summary, progress=not args.no_progress)
+    print_outputs(files, time.monotonic() - started)
+    return 0

@@ -1,0 +1,705 @@
+"""Run a scenario against the real nodes: the model (``twm_model``) and the driver (``twm_driver``) as
+subprocesses in namespace ``/twm``, this process as their upstream, everything recorded into a run directory.
+
+Headless stepping (default, docs/DESIGN.md "Time and lockstep"): the model runs ``mode: stepping`` and owns
+``/clock``; the driver runs with ``use_sim_time`` and ``command_sync``. On each tick t (``/clock``, or an
+ElectricalFeedback stamped t) the runner first makes the synchronous changes due at t (SetLoad, model and
+driver parameters, InjectFault, Reset: each call waits for its answer) and then publishes its DriverCommand
+stamped t, also when nothing changed (the heartbeat the driver waits for). Changes due at t = 0 are start
+parameters of the nodes, and the first command, stamped 0, is sent before the model starts, so nothing
+depends on discovery timing: the same scenario gives bit-identical runs. By default a stepping run gets a
+private ROS domain (and localhost-only discovery), so runs never see each other or anyone's graph.
+
+Real time (``mode="realtime"``): the model runs ``mode: realtime`` on the wall clock, the driver without
+sim time; the same steps are scheduled on the wall clock and the command is re-published at 50 Hz.
+
+The run directory ``runs/<scenario>-<YYYYmmdd-HHMMSS>/`` holds ``bag/`` (rosbag2 MCAP: every twm topic, the
+runner's DriverCommands and load torques, and the scenario events on ``/twm/scenario/event``),
+``scenario.yaml`` (what ran), ``run.yaml`` (how: mode, parameters, timings) and ``logs/`` (node output).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import errno
+import fcntl
+import json
+import os
+import pathlib
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+import yaml
+
+from twm_tools.scenario import FAULTS, LOAD_FIELDS, LOAD_PARAMS, Scenario
+
+MODEL_EXECUTABLE = ("twm_model", "twm_model")  # (executable, package)
+DRIVER_EXECUTABLE = ("twm_driver", "twm_driver_emu")
+NAMESPACE = "/twm"
+MODEL_NODE = "/twm/twm_model"
+DRIVER_NODE = "/twm/twm_driver"
+EVENT_TOPIC = "/twm/scenario/event"
+
+# what the nodes publish and the recorder records (the runner's own publications are written directly)
+RECORDED_TOPICS = {
+    "/twm/motor_state": "twm_msgs/msg/MotorState",
+    "/twm/electrical_feedback": "twm_msgs/msg/ElectricalFeedback",
+    "/twm/joint_states": "sensor_msgs/msg/JointState",
+    "/twm/temperature": "sensor_msgs/msg/Temperature",
+    "/twm/drive_command": "twm_msgs/msg/DriveCommand",
+    "/twm/driver_status": "twm_msgs/msg/DriverStatus",
+    "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
+}
+MODEL_OUTPUTS = ["/twm/motor_state", "/twm/electrical_feedback", "/twm/joint_states", "/twm/temperature"]
+DRIVER_OUTPUTS = ["/twm/drive_command", "/twm/driver_status"]
+
+DOMAIN_MIN, DOMAIN_MAX = 1, 100  # shared with the test suite's conftest.py: the same lock files
+
+
+class RunError(RuntimeError):
+    """A run that could not be completed; the message says why and where the logs are."""
+
+
+@dataclasses.dataclass
+class RunResult:
+    run_dir: pathlib.Path
+    bag: pathlib.Path
+    scenario: str
+    mode: str
+    sim_duration: float  # scenario time covered [s]
+    wall_time: float  # [s]
+    ticks: int
+    messages: int
+    domain_id: int
+
+
+def find_executable(name: str, package: str) -> str:
+    """A node executable: next to this Python (venv), in <prefix>/lib/<package> (colcon), or on PATH."""
+    candidates = [shutil.which(name, path=os.path.dirname(sys.executable))]
+    try:
+        from ament_index_python.packages import get_package_prefix
+
+        candidates.append(shutil.which(name, path=os.path.join(get_package_prefix(package), "lib", package)))
+    except Exception:  # noqa: BLE001 - package not indexed: try PATH
+        pass
+    candidates.append(shutil.which(name))
+    for exe in candidates:
+        if exe:
+            return exe
+    raise RunError(f"the {name} executable (package {package}) is not installed; run `make setup`")
+
+
+class DomainLock:
+    """An exclusive ROS domain id for this run, held with flock like the test suite does."""
+
+    def __init__(self, start: int | None = None):
+        span = DOMAIN_MAX - DOMAIN_MIN + 1
+        start = DOMAIN_MIN + (os.getpid() * 7 if start is None else start) % span
+        self._fh = None
+        for k in range(span):
+            domain = DOMAIN_MIN + (start - DOMAIN_MIN + k) % span
+            fh = open(os.path.join(tempfile.gettempdir(), f"twm-emu-ros-domain-{domain}.lock"), "a")
+            try:
+                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError as exc:
+                fh.close()
+                if exc.errno in (errno.EAGAIN, errno.EACCES):
+                    continue
+                raise
+            self.domain_id, self._fh = domain, fh
+            return
+        raise RunError(f"every ROS domain id {DOMAIN_MIN}..{DOMAIN_MAX} is held by another twm run or test")
+
+    def release(self):
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+
+class NodeProcess:
+    """A node executable as a child process, its output in a log file."""
+
+    def __init__(self, name, argv, env, log_path):
+        self.name = name
+        self.log_path = pathlib.Path(log_path)
+        self._log = open(self.log_path, "w")
+        self.proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT, env=env)
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def tail(self, lines=25) -> str:
+        try:
+            return "\n".join(self.log_path.read_text(errors="replace").splitlines()[-lines:])
+        except OSError:
+            return ""
+
+    def stop(self, timeout=10.0):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGINT)
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                self.proc.terminate()
+                try:
+                    self.proc.wait(timeout=5)
+                except subprocess.TimeoutExpired:
+                    self.proc.kill()
+                    self.proc.wait()
+        self._log.close()
+        return self.proc.returncode
+
+
+def _params_file(path, params: dict):
+    path.write_text(yaml.safe_dump({"/**": {"ros__parameters": dict(params)}}, sort_keys=False))
+    return path
+
+
+def default_run_dir(name: str, root="runs") -> pathlib.Path:
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    path = pathlib.Path(root) / f"{name}-{stamp}"
+    k = 1
+    while path.exists():
+        k += 1
+        path = pathlib.Path(root) / f"{name}-{stamp}-{k}"
+    return path
+
+
+class NodeRun:
+    """A run of fresh model (and driver) processes with this process as their upstream (see the module doc).
+
+    Subclasses say what the upstream does: ``start_parameters()``, ``prime(t_ns)`` (before the model starts:
+    changes due at 0 that need the driver, the first command stamped 0) and ``on_tick(t_ns, tau)`` (the
+    synchronous changes due at scenario time ``tau``, then the commands stamped ``t_ns``).
+    """
+
+    name = "run"
+    needs_driver = True
+    command_topic = "/twm/driver_command"
+
+    def __init__(
+        self,
+        *,
+        mode: str = "stepping",
+        run_dir=None,
+        domain_id: int | None = None,
+        model_params: dict | None = None,
+        driver_params: dict | None = None,
+        progress: bool = False,
+        start_timeout: float = 1800.0,
+        stall_timeout: float = 60.0,
+        realtime_rate: float = 50.0,
+    ):
+        if mode not in ("stepping", "realtime"):
+            raise ValueError(f"mode must be 'stepping' or 'realtime', not {mode!r}")
+        self.mode = mode
+        self.run_dir = pathlib.Path(run_dir) if run_dir else default_run_dir(self.name)
+        self.requested_domain = domain_id
+        self.extra_model = dict(model_params or {})
+        self.extra_driver = dict(driver_params or {})
+        self.progress = progress
+        self.start_timeout = start_timeout
+        self.stall_timeout = stall_timeout
+        self.realtime_rate = realtime_rate
+        self.ticks = 0
+        self.sim_time = 0.0
+        self.recorder = None
+        self._load = {f: 0.0 for f in LOAD_FIELDS}
+
+    # --- what subclasses provide ----------------------------------------------------------------------
+    duration = 0.0
+
+    def describe(self) -> dict:
+        return {}
+
+    def scenario_text(self) -> str | None:
+        return None
+
+    def start_parameters(self):
+        """(model params, driver params) before the mode settings."""
+        raise NotImplementedError
+
+    def prime(self, t_ns):
+        raise NotImplementedError
+
+    def on_tick(self, t_ns, tau):
+        raise NotImplementedError
+
+    # --- parameters ------------------------------------------------------------------------------------
+    def node_parameters(self):
+        model, driver = self.start_parameters()
+        model = {"preset": "usr60", **model, **self.extra_model}
+        driver = {"preset": model["preset"], **driver, **self.extra_driver}
+        if self.mode == "stepping":
+            model.update(mode="stepping", step_sync=True)
+            driver.update(use_sim_time=True, command_sync=True)
+        else:
+            model.update(mode="realtime")
+            driver.update(use_sim_time=False)
+        for k in ("load_constant_torque", "load_viscous", "load_stiffness", "load_spring_zero", "load_inertia"):
+            if k in model:
+                model[k] = float(model[k])
+        self._load = {f: model.get(p, False if f == "use_topic" else 0.0) for f, p in LOAD_PARAMS.items()}
+        return model, driver
+
+    # --- running -----------------------------------------------------------------------------------
+    def run(self) -> RunResult:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.parameter import Parameter
+        from rclpy.qos import QoSProfile
+        from rclpy.signals import SignalHandlerOptions
+        from rosgraph_msgs.msg import Clock
+        from std_msgs.msg import Float64
+
+        from twm_msgs.msg import DriveCommand, DriverCommand, ElectricalFeedback
+        from twm_tools.recorder import Recorder, drain
+
+        wall_start = time.monotonic()
+        run_dir = self.run_dir
+        if run_dir.exists() and any(run_dir.iterdir()):
+            raise RunError(f"run directory {run_dir} exists and is not empty")
+        (run_dir / "logs").mkdir(parents=True, exist_ok=True)
+        model_params, driver_params = self.node_parameters()
+
+        lock = None
+        if self.requested_domain is not None:
+            domain = int(self.requested_domain)
+        elif self.mode == "stepping":
+            lock = DomainLock()
+            domain = lock.domain_id
+        else:
+            domain = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
+        env = dict(os.environ)
+        env["ROS_DOMAIN_ID"] = str(domain)
+        if self.mode == "stepping" and self.requested_domain is None:
+            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+        env.setdefault("ROS_LOG_DIR", str((run_dir / "logs").resolve()))
+        saved_range = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE")
+        if "ROS_AUTOMATIC_DISCOVERY_RANGE" in env:
+            os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = env["ROS_AUTOMATIC_DISCOVERY_RANGE"]
+
+        text = self.scenario_text()
+        if text is not None:
+            (run_dir / "scenario.yaml").write_text(text)
+        model_file = _params_file(run_dir / "logs" / "model_params.yaml", model_params)
+        driver_file = _params_file(run_dir / "logs" / "driver_params.yaml", driver_params)
+        run_info = {
+            **self.describe(), "mode": self.mode, "duration_s": self.duration, "ros_domain_id": domain,
+            "started": time.strftime("%Y-%m-%dT%H:%M:%S"), "model_parameters": model_params,
+            "driver_parameters": driver_params if self.needs_driver else None,
+        }
+        context = rclpy.Context()
+        rclpy.init(context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
+        node = rclpy.create_node(
+            "twm_scenario", context=context,
+            parameter_overrides=[Parameter("use_sim_time", value=self.mode == "stepping")],
+        )
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        procs = []
+        recorder = None
+        codes = {}
+        interrupted = []
+        previous = {sig: signal.signal(sig, lambda *_: interrupted.append(1)) for sig in (signal.SIGINT, signal.SIGTERM)}
+        try:
+            topics = dict(RECORDED_TOPICS)
+            if not self.needs_driver:
+                topics.pop("/twm/drive_command")  # the runner publishes it and writes it itself
+                topics.pop("/twm/driver_status")
+            recorder = Recorder(
+                node, run_dir / "bag", topic_types=topics,
+                time_source="header" if self.mode == "stepping" else "receive",
+                custom_data={
+                    **{k: str(v) for k, v in self.describe().items()}, "mode": self.mode,
+                    "preset": str(model_params.get("preset")), "model_parameters": json.dumps(model_params),
+                    "driver_parameters": json.dumps(driver_params if self.needs_driver else None),
+                },
+            )
+            self.recorder = recorder
+            self.node, self.executor = node, executor
+            cmd_type = DriverCommand if self.command_topic == "/twm/driver_command" else DriveCommand
+            self.pub_command = node.create_publisher(cmd_type, self.command_topic, QoSProfile(depth=100))
+            self.pub_load_torque = node.create_publisher(Float64, "/twm/load_torque", QoSProfile(depth=10))
+            self._latest_tick = None
+
+            def on_tick(ns):
+                if self._latest_tick is None or ns > self._latest_tick:
+                    self._latest_tick = ns
+
+            if self.mode == "stepping":
+                node.create_subscription(Clock, "/clock", lambda m: on_tick(m.clock.sec * 10**9 + m.clock.nanosec),
+                                         QoSProfile(depth=100))
+                node.create_subscription(
+                    ElectricalFeedback, "/twm/electrical_feedback",
+                    lambda m: on_tick(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec), QoSProfile(depth=100),
+                )
+            self._clients(node)
+
+            # driver first: it only waits for feedback; then what is due at 0; then the model
+            if self.needs_driver:
+                driver_exe = find_executable(*DRIVER_EXECUTABLE)
+                procs.append(NodeProcess("driver", [driver_exe, "--ros-args", "-r", f"__ns:={NAMESPACE}",
+                                                    "--params-file", str(driver_file)], env,
+                                         run_dir / "logs" / "driver.log"))
+                self._wait(lambda: self.pub_command.get_subscription_count() > 0,
+                           "the driver's driver_command subscription", procs)
+                if self.mode == "stepping":
+                    self._wait(lambda: self._recorder_matched(DRIVER_OUTPUTS), "the recorder to see the driver", procs)
+            self._procs = procs
+            if self.mode == "stepping":
+                self.prime(0)
+            model_exe = find_executable(*MODEL_EXECUTABLE)
+            procs.append(NodeProcess("model", [model_exe, "--ros-args", "-r", f"__ns:={NAMESPACE}",
+                                               "--params-file", str(model_file)], env, run_dir / "logs" / "model.log"))
+            if self.mode == "stepping":
+                self._run_stepping(procs, interrupted)
+            else:
+                outputs = MODEL_OUTPUTS + (DRIVER_OUTPUTS if self.needs_driver else [])
+                self._wait(lambda: self._recorder_matched(outputs), "the nodes' topics", procs)
+                self.prime(node.get_clock().now().nanoseconds)
+                self._run_realtime(procs, interrupted)
+            drain(executor, lambda: recorder.message_count, idle_spins=10)  # the last outputs
+        finally:
+            codes = {p.name: p.stop() for p in reversed(procs)}
+            if recorder is not None:
+                recorder.close()
+            executor.shutdown()
+            node.destroy_node()
+            rclpy.shutdown(context=context)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+            if saved_range is None:
+                os.environ.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
+            else:
+                os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = saved_range
+            if lock is not None:
+                lock.release()
+        wall = time.monotonic() - wall_start
+        run_info.update(wall_time_s=round(wall, 3), ticks=self.ticks, messages=recorder.message_count,
+                        exit_codes=codes, finished=time.strftime("%Y-%m-%dT%H:%M:%S"))
+        (run_dir / "run.yaml").write_text(yaml.safe_dump(run_info, sort_keys=False))
+        return RunResult(run_dir, run_dir / "bag", self.name, self.mode, self.sim_time, wall, self.ticks,
+                         recorder.message_count, domain)
+
+    # --- helpers -------------------------------------------------------------------------------------
+    def _clients(self, node):
+        from rcl_interfaces.srv import SetParameters
+
+        from twm_msgs.srv import InjectFault, Reset, SetLoad
+
+        self.load_client = node.create_client(SetLoad, "/twm/set_load")
+        self.reset_client = node.create_client(Reset, "/twm/reset")
+        self.fault_client = node.create_client(InjectFault, "/twm/inject_fault")
+        self.model_param_client = node.create_client(SetParameters, f"{MODEL_NODE}/set_parameters")
+        self.driver_param_client = node.create_client(SetParameters, f"{DRIVER_NODE}/set_parameters")
+
+    def _recorder_matched(self, topics):
+        return all(self.recorder._subs[t].get_publisher_count() > 0 for t in topics)
+
+    def _check(self, procs):
+        for p in procs:
+            if not p.alive():
+                raise RunError(f"the {p.name} node exited (code {p.proc.returncode}); its log {p.log_path} ends:\n"
+                               f"{p.tail()}")
+
+    def _wait(self, predicate, what, procs, timeout=None):
+        deadline = time.monotonic() + (timeout or self.start_timeout)
+        while not predicate():
+            self._check(procs)
+            if time.monotonic() > deadline:
+                raise RunError(f"timed out after {timeout or self.start_timeout:.0f} s waiting for {what}; logs in "
+                               f"{self.run_dir / 'logs'}")
+            self.executor.spin_once(timeout_sec=0.02)
+
+    def _call(self, client, request, what):
+        self._wait(client.service_is_ready, f"the {client.srv_name} service", self._procs, timeout=60.0)
+        future = client.call_async(request)
+        deadline = time.monotonic() + 30.0
+        while not future.done():
+            if time.monotonic() > deadline:
+                raise RunError(f"{what}: no answer from {client.srv_name} within 30 s")
+            self.executor.spin_once(timeout_sec=0.01)
+        return future.result()
+
+    def _set_params(self, client, params: dict, what):
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+
+        request = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in params.items()])
+        result = self._call(client, request, what)
+        bad = [f"{k}: {r.reason}" for k, r in zip(params, result.results, strict=True) if not r.successful]
+        if bad:
+            raise RunError(f"{what}: rejected: {'; '.join(bad)}")
+
+    def _event(self, t_ns, record: dict):
+        from std_msgs.msg import String
+
+        self.recorder.write(EVENT_TOPIC, String(data=json.dumps(record)), t_ns)
+
+    def apply(self, kind, args, t_ns, where, t=None, text=None):
+        """Make one change happen now (synchronously: service calls wait for their answers); log it."""
+        from twm_msgs.srv import InjectFault, Reset, SetLoad
+
+        if kind == "command":
+            self.command.update(args)
+        elif kind == "load":
+            self._load.update(args)
+            result = self._call(self.load_client, SetLoad.Request(**{k: self._load[k] for k in LOAD_FIELDS}), where)
+            if not result.success:
+                raise RunError(f"{where}: set_load refused: {result.message}")
+        elif kind == "load_torque":
+            from std_msgs.msg import Float64
+
+            msg = Float64(data=float(args["value"]))
+            self.pub_load_torque.publish(msg)
+            self.recorder.write("/twm/load_torque", msg, t_ns)
+        elif kind == "model_params":
+            self._set_params(self.model_param_client, args, where)
+        elif kind == "driver_params":
+            self._set_params(self.driver_param_client, args, where)
+        elif kind == "fault":
+            request = InjectFault.Request(fault=FAULTS[args["name"]], active=args["active"],
+                                          magnitude=float(args["magnitude"]))
+            result = self._call(self.fault_client, request, where)
+            if not result.success:
+                raise RunError(f"{where}: inject_fault refused: {result.message}")
+        elif kind == "reset":
+            result = self._call(self.reset_client, Reset.Request(keep_position=args["keep_position"]), where)
+            if not result.success:
+                raise RunError(f"{where}: reset refused: {result.message}")
+        self._event(t_ns, {"t": t, "kind": kind, "args": args, "text": text or f"{kind} {args}"})
+
+    def publish(self, msg, t_ns):
+        """Publish a command (stamped ``t_ns``) on the command topic and write it into the bag."""
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(int(t_ns), 1_000_000_000)
+        self.pub_command.publish(msg)
+        self.recorder.write(self.command_topic, msg, t_ns)
+
+    def _bar(self):
+        from tqdm import tqdm
+
+        return tqdm(total=round(self.duration, 2), unit="s", disable=not self.progress, file=sys.stderr,
+                    desc=f"{self.name} ({self.mode})",
+                    bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s motor time [{elapsed}<{remaining}]")
+
+    def _run_stepping(self, procs, interrupted):
+        # What is due at 0 went out before the model started (prime): tick 0 is handled. (A stepping model's
+        # clock starts at 0; should it start elsewhere, scenario time counts from its first tick.)
+        t0 = None
+        handled = 0
+        last_progress = time.monotonic()
+        self._event(0, {"t": 0.0, "kind": "start", "args": {"mode": self.mode}, "text": f"start: {self.name}"})
+        bar = self._bar()
+        shown = time.monotonic()
+        try:
+            while True:
+                self.executor.spin_once(timeout_sec=0.05)
+                if interrupted:
+                    raise KeyboardInterrupt
+                tick = self._latest_tick
+                if tick is None or tick <= handled:
+                    self._check(procs)
+                    waited = time.monotonic() - last_progress
+                    if t0 is None and self.progress and waited > 5.0 and time.monotonic() - shown > 10.0:
+                        shown = time.monotonic()
+                        last = procs[-1].tail(1).strip()
+                        bar.write(f"waiting for the model to start stepping ({waited:.0f} s); its log says: {last[-150:]}")
+                    if waited > (self.start_timeout if t0 is None else self.stall_timeout):
+                        raise RunError(f"the model stopped stepping (no /clock tick for {waited:.0f} s after "
+                                       f"t={0 if t0 is None else (handled - t0) / 1e9:.3f} s); logs in "
+                                       f"{self.run_dir / 'logs'}")
+                    continue
+                if t0 is None:
+                    t0 = 0 if tick < 1_000_000_000 else tick
+                tau = (tick - t0) / 1e9
+                self.on_tick(tick, tau)
+                handled = tick
+                self.ticks += 1
+                self.sim_time = tau
+                now = time.monotonic()
+                if now - last_progress > 0.25 or tau >= self.duration - 1e-9:
+                    bar.n = round(min(tau, self.duration), 2)
+                    bar.refresh()
+                last_progress = now
+                if tau >= self.duration - 1e-9:
+                    self._event(tick, {"t": tau, "kind": "end", "args": {}, "text": f"end: t={tau:g} s"})
+                    break
+        finally:
+            bar.close()
+
+    def _run_realtime(self, procs, interrupted):
+        period = 1.0 / self.realtime_rate
+        start = time.monotonic()
+        next_cmd = start
+        bar = self._bar()
+        self._event(self.node.get_clock().now().nanoseconds,
+                    {"t": 0.0, "kind": "start", "args": {"mode": self.mode}, "text": f"start: {self.name}"})
+        try:
+            while True:
+                self.executor.spin_once(timeout_sec=max(0.0, min(0.01, next_cmd - time.monotonic())))
+                if interrupted:
+                    raise KeyboardInterrupt
+                self._check(procs)
+                tau = time.monotonic() - start
+                if time.monotonic() >= next_cmd:
+                    self.on_tick(self.node.get_clock().now().nanoseconds, tau)
+                    self.ticks += 1
+                    next_cmd += period
+                    bar.n = round(min(tau, self.duration), 2)
+                    bar.refresh()
+                self.sim_time = tau
+                if tau >= self.duration:
+                    self._event(self.node.get_clock().now().nanoseconds,
+                                {"t": tau, "kind": "end", "args": {}, "text": f"end: t={tau:g} s"})
+                    break
+        finally:
+            bar.close()
+
+
+class ScenarioRunner(NodeRun):
+    """Plays a scenario: its steps as synchronous changes and DriverCommands. Use ``run()`` once."""
+
+    def __init__(self, scenario: Scenario, **kwargs):
+        self.scenario = scenario
+        self.name = scenario.name
+        self.duration = scenario.duration
+        super().__init__(**kwargs)
+        self._events = [e for e in scenario.events if e.t > 0.0]
+
+    def describe(self):
+        return {"scenario": self.scenario.name, "source": self.scenario.source}
+
+    def scenario_text(self):
+        return _scenario_text(self.scenario)
+
+    def start_parameters(self):
+        """(model params, driver params) with the changes due at t = 0 folded in."""
+        model, driver = dict(self.scenario.model), dict(self.scenario.driver)
+        self.command = {"enable": False, "direction": 1, "speed_setpoint": 0.0, "tracking_mode": 0, "speed_mode": 0,
+                        "fixed_frequency": 0.0}
+        self._faults0 = []
+        self._notes0 = []
+        for e in self.scenario.events:
+            if e.t > 0.0:
+                break
+            if e.kind == "command":
+                self.command.update(e.args)
+            elif e.kind == "load":
+                model.update({LOAD_PARAMS[k]: v for k, v in e.args.items()})
+            elif e.kind == "model_params":
+                model.update(e.args)
+            elif e.kind == "driver_params":
+                driver.update(e.args)
+            elif e.kind == "fault":
+                self._faults0.append(e)
+            else:  # reset (the model starts at rest anyway), note, load_torque
+                self._notes0.append(e)
+        return model, driver
+
+    def prime(self, t_ns):
+        for e in self._faults0:
+            self.apply(e.kind, e.args, t_ns, f"scenario step {e.step} at 0 s", e.t, e.describe())
+        for e in self._notes0:
+            if e.kind in ("load_torque", "note"):
+                self.apply(e.kind, e.args, t_ns, f"scenario step {e.step} at 0 s", e.t, e.describe())
+        self._publish_command(t_ns)
+
+    def on_tick(self, t_ns, tau):
+        while self._events and self._events[0].t <= tau + 1e-9:
+            e = self._events.pop(0)
+            self.apply(e.kind, e.args, t_ns, f"scenario step {e.step} at {e.t:g} s", e.t, e.describe())
+        self._publish_command(t_ns)
+
+    def _publish_command(self, t_ns):
+        from twm_msgs.msg import DriverCommand
+
+        msg = DriverCommand()
+        for k, v in self.command.items():
+            setattr(msg, k, v)
+        self.publish(msg, t_ns)
+
+
+class Resimulation(NodeRun):
+    """Replays a recorded run's commands into fresh nodes (headless stepping: the lockstep upstream) and
+    records the new run: ``/twm/driver_command`` into a fresh driver and model (default), or with
+    ``drive_commands=True`` ``/twm/drive_command`` into a fresh model alone. The start parameters come
+    from the bag's metadata, and the recorded synchronous changes (loads, parameters, faults: the
+    ``/twm/scenario/event`` topic) are made again at their times. Same inputs, same code: the same states.
+    """
+
+    def __init__(self, bag_path, *, drive_commands: bool = False, **kwargs):
+        from twm_tools.bag_reader import Bag
+
+        self.bag_path = pathlib.Path(bag_path)
+        with Bag(bag_path) as bag:
+            self.custom = bag.custom_data
+            self.command_topic = "/twm/drive_command" if drive_commands else "/twm/driver_command"
+            if self.command_topic not in bag.topics:
+                raise RunError(f"{bag_path} has no {self.command_topic} to replay")
+            self._commands = [(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec, m)
+                              for _, m in bag.decoded([self.command_topic])]
+            self._changes = []
+            if EVENT_TOPIC in bag.topics:
+                for raw, m in bag.decoded([EVENT_TOPIC]):
+                    record = json.loads(m.data)
+                    if record.get("kind") in ("load", "load_torque", "model_params", "driver_params", "fault", "reset"):
+                        self._changes.append((raw.log_time, record))
+        self.needs_driver = not drive_commands
+        if drive_commands:
+            self._changes = [c for c in self._changes if c[1]["kind"] not in ("driver_params", "fault")]
+        self.name = f"{self.custom.get('scenario', 'bag')}-resim"
+        self.duration = (self._commands[-1][0] / 1e9) if self._commands else 0.0
+        super().__init__(**kwargs)
+        if self.mode != "stepping":
+            raise ValueError("a resimulation runs headless (stepping): it follows the recorded stamps")
+        self._next = 0
+        self._next_change = 0
+
+    def describe(self):
+        return {"scenario": self.name, "source": str(self.bag_path)}
+
+    def start_parameters(self):
+        model = json.loads(self.custom.get("model_parameters") or "{}")
+        driver = json.loads(self.custom.get("driver_parameters") or "null") or {}
+        for key in ("mode", "step_sync", "use_sim_time", "command_sync"):
+            model.pop(key, None)
+            driver.pop(key, None)
+        return model, driver
+
+    def _due(self, t_ns):
+        while self._next_change < len(self._changes) and self._changes[self._next_change][0] <= t_ns:
+            log_time, rec = self._changes[self._next_change]
+            if log_time > 0 or rec["kind"] not in ("load", "model_params", "driver_params"):  # at 0: start params
+                self.apply(rec["kind"], rec["args"], t_ns, f"recorded change at {log_time / 1e9:g} s", rec.get("t"),
+                           rec.get("text"))
+            self._next_change += 1
+        while self._next < len(self._commands) and self._commands[self._next][0] <= t_ns:
+            stamp, msg = self._commands[self._next]
+            self.publish(msg, stamp)
+            self._next += 1
+
+    def prime(self, t_ns):
+        self._due(t_ns)
+
+    def on_tick(self, t_ns, tau):
+        self._due(t_ns)
+
+
+def _scenario_text(s: Scenario) -> str:
+    """The scenario file as run (the original text when it is a file, else the shipped resource)."""
+    from importlib import resources
+
+    path = pathlib.Path(s.source)
+    if path.is_file():
+        return path.read_text()
+    resource = resources.files("twm_tools") / "scenarios" / s.source
+    return resource.read_text() if resource.is_file() else yaml.safe_dump({"name": s.name})
+
+
+def run(scenario: Scenario, **kwargs) -> RunResult:
+    return ScenarioRunner(scenario, **kwargs).run()
