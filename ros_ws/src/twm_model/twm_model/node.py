@@ -85,6 +85,7 @@ class MotorModelNode(Node):
         self.declare_parameter("step_sync_timeout", 10.0, d(description="stepping: wall-clock wait [s]"))
         self.declare_parameter("duration", 0.0, d(description="stepping: stop after this long [s]; 0: never"))
 
+        self._warned = {}
         p = self.get_parameter
         self.mode = p("mode").value
         if self.mode not in ("realtime", "stepping"):
@@ -139,25 +140,33 @@ class MotorModelNode(Node):
             self.create_timer(self.period, self._tick)
 
     # ---- inputs ---------------------------------------------------------------------------------------
+    def _warn(self, text, every=1.0):
+        """Warn, at most once per ``every`` wall seconds per message kind (its first word pair)."""
+        kind = " ".join(text.split()[:2])
+        now = time.monotonic()
+        if now >= self._warned.get(kind, 0.0):
+            self.get_logger().warn(text)
+            self._warned[kind] = now + every
+
     def _map_progress(self, done, total):
         self.get_logger().info(f"building map: slice {done}/{total}")
 
     def _on_command(self, msg):
+        stamp = _stamp_to_ns(msg.header.stamp)
+        if self.mode == "stepping":  # a rejected command still answers the lockstep for its time
+            self._latest_stamp_ns = max(self._latest_stamp_ns, stamp)
         try:
             drive = validate_command(msg, self.band)
         except ValueError as exc:
             self.counters["rejected"] += 1
             self.last_rejection = str(exc)
-            self.get_logger().warn(f"DriveCommand rejected, keeping the previous drive: {exc}",
-                                   throttle_duration_sec=1.0)
+            self._warn(f"DriveCommand rejected, keeping the previous drive: {exc}")
             self._publish_diagnostics(force=True)
             return
         self.counters["commands"] += 1
-        stamp = _stamp_to_ns(msg.header.stamp)
         with self._lock:
             if self.mode == "stepping":
                 self._pending.append((stamp, drive))
-                self._latest_stamp_ns = max(self._latest_stamp_ns, stamp)
             else:
                 self._apply_drive(drive)
                 self._last_command_ns = self.get_clock().now().nanoseconds
@@ -170,7 +179,7 @@ class MotorModelNode(Node):
         if not math.isfinite(msg.data):
             self.counters["rejected"] += 1
             self.last_rejection = f"load_torque is {msg.data}"
-            self.get_logger().warn(f"load torque rejected: {msg.data}", throttle_duration_sec=1.0)
+            self._warn(f"load torque rejected: {msg.data}")
             return
         with self._lock:
             self.sim.load.external = float(msg.data)
@@ -282,15 +291,20 @@ class MotorModelNode(Node):
             if duration and t * 1e-9 >= duration - 1e-12:
                 break
             deadline = time.monotonic() + sync_timeout
+            republish = time.monotonic() + 0.5
             while True:
                 executor.spin_once(timeout_sec=0.0 if not sync else 0.01)
                 if not sync or self._latest_stamp_ns >= t:
                     break
+                if time.monotonic() > republish:  # a peer may have joined late and missed them
+                    self.pub_clock.publish(Clock(clock=self._time_msg(t)))
+                    with self._lock:
+                        self._publish(t)
+                    republish = time.monotonic() + 0.5
                 if time.monotonic() > deadline:
                     self.counters["sync_timeouts"] += 1
-                    self.get_logger().warn(f"no DriveCommand stamped at t = {t * 1e-9:.3f} s within "
-                                           f"{sync_timeout:.3g} s: continuing with the last one",
-                                           throttle_duration_sec=5.0)
+                    self._warn(f"no DriveCommand stamped at t = {t * 1e-9:.3f} s within {sync_timeout:.3g} s: "
+                               "continuing with the last one")
                     break
             with self._lock:
                 due = [c for c in self._pending if c[0] <= t]

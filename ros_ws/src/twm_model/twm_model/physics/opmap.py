@@ -179,7 +179,7 @@ ALL_CHANNELS = np.arange(N_OUT)
 def _bracket(grid, x):
     """Index i and weight t of x in grid[i]..grid[i+1], clamped to the ends."""
     n = grid.size
-    if n == 1 or x <= grid[0]:
+    if n == 1 or not x > grid[0]:  # also NaN: clamp low
         return 0, 0.0
     if x >= grid[n - 1]:
         return n - 2, 1.0

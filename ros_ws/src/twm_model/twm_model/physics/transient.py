@@ -46,6 +46,9 @@ N_OUT = 23
 #: Below this fraction of the map's largest amplitude there is no wave: the rotor is held or slides by
 #: plain friction.
 NO_WAVE = 1e-4
+#: Largest relative change of the stator wave over one envelope step, and the deepest step halving.
+MAX_CHANGE = 0.2
+MAX_SPLIT = 256
 
 
 @dataclass
@@ -129,13 +132,15 @@ def _wave_jacobian(a_major, a_minor, k_major, k_minor, grads, rho, s, crest_sign
     _real(k_minor, jac, 2, 2)
     if big == 0.0:
         return
-    # derivative rows of the scalar coordinates w.r.t. (Re a_M, Im a_M, Re a_m, Im a_m)
-    du = np.array([a_major.real / big**2, a_major.imag / big**2, 0.0, 0.0])
-    drho = np.array([-rho * a_major.real / big**2, -rho * a_major.imag / big**2, 0.0, 0.0])
+    # derivative rows of the scalar coordinates w.r.t. (Re a_M, Im a_M, Re a_m, Im a_m); unit vectors first,
+    # so that tiny waves do not underflow
+    ux, uy = a_major.real / big / big, a_major.imag / big / big
+    du = np.array([ux, uy, 0.0, 0.0])
+    drho = np.array([-rho * ux, -rho * uy, 0.0, 0.0])
     if small > 0.0:
-        drho[2] = a_minor.real / (small * big)
-        drho[3] = a_minor.imag / (small * big)
-    ds = np.array([-s * a_major.real / big**2, -s * a_major.imag / big**2, 0.0, 0.0])
+        drho[2] = a_minor.real / small / big
+        drho[3] = a_minor.imag / small / big
+    ds = np.array([-s * ux, -s * uy, 0.0, 0.0])
     for wave in range(2):
         a = a_major if wave == 0 else a_minor
         dk_du = grads[0, 2 * wave] + 1j * grads[0, 2 * wave + 1]
@@ -186,7 +191,7 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
         smooth = 1e-3
         torque = weight * torque - (1.0 - weight) * fric * np.tanh(speed / smooth)
         d_torque = weight * d_torque - (1.0 - weight) * fric / smooth / np.cosh(speed / smooth) ** 2
-    if channels.size < n_out:  # torque only (speed iterations)
+    if channels.size == 1:  # torque only (speed iterations)
         return 0j, 0j, torque, d_torque
     if jac.shape[0] == 4:
         # map grads for (k_M, k_m), then the Jacobian in the wave basis, then in Z = T a
@@ -260,9 +265,10 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
              crest_factor, a_min, fric, inertia, load, out):
     """Integrate ``n_steps`` steps of ``dt`` [s] with constant drive and temperatures (see module docstring).
 
-    The envelope takes exponential Rosenbrock-Euler steps, y' = y + dt φ₁(dt J) G(y) with the Jacobian J of
-    its right-hand side G (exact for the linear part, stable for the stiff contact coupling); the speed
-    takes an implicit Euler step against the map's torque (:func:`_implicit_speed`).
+    The envelope takes exponential Rosenbrock-Euler steps, y' = y + h φ₁(h J) G(y) with the Jacobian J of
+    its right-hand side G (exact for the linear part, stable for the stiff contact coupling), halving h while
+    the wave would change by more than MAX_CHANGE in one step; the speed takes an implicit Euler step of the
+    same h against the map's torque (:func:`_implicit_speed`).
     load = (constant, viscous, stiffness, spring_zero, external); out receives the last step's map outputs.
     """
     omega = 2.0 * np.pi * freq
@@ -284,7 +290,12 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     rc = np.zeros((4, 4))
     _real(c, rc, 0, 0)
     _real(c, rc, 2, 2)
-    for _ in range(n_steps):
+    z_new = np.empty(2, np.complex128)
+    total = n_steps * dt
+    elapsed = 0.0
+    h = dt
+    while elapsed < total * (1.0 - 1e-12):
+        h = min(h, total - elapsed)
         zc = state[ZC_RE] + 1j * state[ZC_IM]
         zs = state[ZS_RE] + 1j * state[ZS_IM]
         speed = state[SPEED]
@@ -299,35 +310,52 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         jg = rc @ (jf + detune)
         for i in range(4):
             for j in range(4):
-                big[i, j] = dt * jg[i, j]
-        big[0, 4] = dt * g_c.real
-        big[1, 4] = dt * g_c.imag
-        big[2, 4] = dt * g_s_.real
-        big[3, 4] = dt * g_s_.imag
+                big[i, j] = h * jg[i, j]
+        big[0, 4] = h * g_c.real
+        big[1, 4] = h * g_c.imag
+        big[2, 4] = h * g_s_.real
+        big[3, 4] = h * g_s_.imag
         e = _expm(big)
-        state[ZC_RE] += e[0, 4]
-        state[ZC_IM] += e[1, 4]
-        state[ZS_RE] += e[2, 4]
-        state[ZS_IM] += e[3, 4]
-        zc = state[ZC_RE] + 1j * state[ZC_IM]
-        zs = state[ZS_RE] + 1j * state[ZS_IM]
-
+        z_new[0] = zc + (e[0, 4] + 1j * e[1, 4])
+        z_new[1] = zs + (e[2, 4] + 1j * e[3, 4])
+        # error control: the contact coefficients are linearised over the step, so keep the relative change of
+        # the wave and the change of the speed ratio small (start-up from rest, drive steps); halve the step
+        # until they are
+        size = max(np.sqrt(abs(zc) ** 2 + abs(zs) ** 2), a_min)
+        change = np.sqrt(abs(z_new[0] - zc) ** 2 + abs(z_new[1] - zs) ** 2)
+        splittable = h > dt / MAX_SPLIT
+        if change > MAX_CHANGE * size and splittable:
+            h *= 0.5
+            continue
         angle = state[ANGLE]
         t_load = load[0] + load[1] * speed + load[2] * (angle - load[3]) + load[4]
-        out[O_LOAD] = t_load
         wave = out[O_AMP] >= NO_WAVE * a_top
-        if not wave and (state[LOCKED] > 0.5 or abs(speed) < 1e-9) and abs(t_load) <= fric:
+        locked = not wave and (state[LOCKED] > 0.5 or abs(speed) < 1e-9) and abs(t_load) <= fric
+        new_speed = 0.0
+        if not locked:
+            new_speed = _implicit_speed(speed, angle, h, inertia, load, fric, wave, maps, freq, temp_r, z_new[0],
+                                        z_new[1], crest_factor, a_min, out, no_jac)
+            crest = 2.0 * np.pi * freq * crest_factor * max(size, a_min)
+            if abs(new_speed - speed) > MAX_CHANGE * crest and splittable:
+                h *= 0.5
+                continue
+        if abs(z_new[0]) + abs(z_new[1]) < 1e-12 * a_top:  # the wave has died out: no denormals
+            z_new[0] = z_new[1] = 0.0
+        state[ZC_RE], state[ZC_IM] = z_new[0].real, z_new[0].imag
+        state[ZS_RE], state[ZS_IM] = z_new[1].real, z_new[1].imag
+        elapsed += h
+        if locked:
             # static friction holds the shaft while the load is within its capacity (Karnopp)
             state[LOCKED] = 1.0
             state[SPEED] = 0.0
             out[O_TORQUE] = t_load
-            continue
-        state[LOCKED] = 0.0
-        new_speed = _implicit_speed(speed, angle, dt, inertia, load, fric, wave, maps, freq, temp_r, zc, zs,
-                                    crest_factor, a_min, out, no_jac)
-        state[SPEED] = new_speed
-        state[ANGLE] = angle + 0.5 * dt * (speed + new_speed)
-        out[O_LOAD] = load[0] + load[1] * new_speed + load[2] * (state[ANGLE] - load[3]) + load[4]
+            out[O_LOAD] = t_load
+        else:
+            state[LOCKED] = 0.0
+            state[SPEED] = new_speed
+            state[ANGLE] = angle + 0.5 * h * (speed + new_speed)
+            out[O_LOAD] = load[0] + load[1] * new_speed + load[2] * (state[ANGLE] - load[3]) + load[4]
+        h = min(2.0 * h, dt)
     # every output channel (losses, rotor response, fractions) for the final state
     torque_out, load_out = out[O_TORQUE], out[O_LOAD]
     _contact(maps, freq, temp_r, state[ZC_RE] + 1j * state[ZC_IM], state[ZS_RE] + 1j * state[ZS_IM], state[SPEED],

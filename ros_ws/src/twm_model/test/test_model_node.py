@@ -1,0 +1,174 @@
+"""The twm_model node on a real graph: a model process in stepping mode and a peer node in this process that
+answers each ElectricalFeedback with a DriveCommand stamped like it (the lockstep of docs/DESIGN.md)."""
+
+import math
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+
+from twm_model.physics import steady_state
+from twm_model.physics.drive import Drive
+from twm_model.physics.motor import build_motor
+from twm_msgs.msg import DriveCommand, ElectricalFeedback, MotorState
+
+pytestmark = pytest.mark.ros
+
+BIN = os.path.join(os.path.dirname(sys.executable), "twm_model")
+NS = "/twm"
+
+
+def _ns(stamp):
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+class Peer(Node):
+    """Answers each feedback with ``self.command`` (or nothing when ``self.silent``) and records outputs."""
+
+    def __init__(self):
+        super().__init__("model_test_peer")
+        self.command = DriveCommand()
+        self.silent = False
+        self.states, self.joints, self.diagnostics, self.feedback = [], [], [], []
+        self.pub = self.create_publisher(DriveCommand, f"{NS}/drive_command", 10)
+        self.create_subscription(ElectricalFeedback, f"{NS}/electrical_feedback", self._on_feedback, 10)
+        self.create_subscription(MotorState, f"{NS}/motor_state", self.states.append, 100)
+        self.create_subscription(JointState, f"{NS}/joint_states", self.joints.append, 100)
+        self.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 100)
+
+    def _on_feedback(self, msg):
+        self.feedback.append(msg)
+        if not self.silent:
+            self.command.header.stamp = msg.header.stamp
+            self.pub.publish(self.command)
+
+    def sim_time(self):
+        return _ns(self.states[-1].header.stamp) * 1e-9 if self.states else -1.0
+
+
+@pytest.fixture
+def graph():
+    """Start model processes (``start(**params)``) and spin the peer until a condition holds."""
+    rclpy.init()
+    peer = Peer()
+    procs = []
+
+    def start(**params):
+        args = [BIN, "--ros-args", "-r", f"__ns:={NS}", "-p", "mode:=stepping"]
+        for k, v in params.items():
+            args += ["-p", f"{k}:={str(v).lower() if isinstance(v, bool) else v}"]
+        procs.append(subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))
+
+    def spin_until(condition, wall_timeout=300.0):
+        deadline = time.monotonic() + wall_timeout
+        while not condition():
+            rclpy.spin_once(peer, timeout_sec=0.05)
+            if time.monotonic() > deadline:
+                out = procs[-1].stdout.read() if procs and procs[-1].poll() is not None else "(running)"
+                raise AssertionError(f"timed out at sim time {peer.sim_time():.3f} s; model output: {out}")
+            if procs and procs[-1].poll() is not None and not condition():
+                raise AssertionError(f"model exited {procs[-1].returncode}: {procs[-1].stdout.read()}")
+
+    peer.start, peer.spin_until = start, spin_until
+    yield peer
+    for p in procs:
+        p.terminate()
+        try:
+            p.wait(10)
+        except subprocess.TimeoutExpired:
+            p.kill()
+    peer.destroy_node()
+    rclpy.shutdown()
+
+
+def _command(amplitude=150.0, frequency=40.8e3, phase=math.pi / 2, enable=True):
+    c = DriveCommand()
+    c.enable, c.amplitude_a, c.amplitude_b, c.frequency, c.phase_b = enable, amplitude, amplitude, frequency, phase
+    return c
+
+
+def test_settled_speed_matches_the_steady_state_solver_and_start_up_takes_milliseconds(graph):
+    """Requirement 8: settled speed within 1 % of the steady-state solver; start-up of the order of ms."""
+    graph.command = _command(150.0, 40.8e3)
+    graph.start(ideal_wave=True, ambient_temperature=40.0, cooling="forced_air", cooling_air_temperature=40.0,
+                publish_rate=1000.0, duration=0.3)
+    graph.spin_until(lambda: graph.sim_time() >= 0.3)
+    speeds = np.array([m.speed for m in graph.states])
+    times = np.array([_ns(m.header.stamp) * 1e-9 for m in graph.states])
+    state = graph.states[-1]
+    assert state.solver_status == MotorState.SOLVER_OK
+    motor = build_motor("usr60", drive_voltage=150.0, temperature=state.stator_temperature + 273.15,
+                        polymer_temperature=state.rotor_temperature + 273.15, ideal=True)
+    op = steady_state.operating_point(motor, Drive.symmetric(150.0, 40.8e3), 0.0)
+    assert op.converged and op.speed > 0
+    assert state.speed == pytest.approx(op.speed, rel=0.01)
+    assert np.ptp(speeds[times > 0.2]) < 1e-3 * op.speed  # settled
+    rise = times[np.argmax(speeds > 0.9 * state.speed)]
+    assert 1e-3 <= rise <= 0.05  # the envelope builds up in milliseconds (modal time constant, contact)
+    assert state.input_power > 0 and all(math.isfinite(v) for v in state.stator_modal)
+
+
+def test_holds_its_load_unpowered_and_slides_beyond_the_friction_limit(graph):
+    """Unpowered, the rotor holds against a load up to μ f_preload r; beyond it, it slides (2.2, 3.3.3)."""
+    graph.command = _command(enable=False)
+    motor = build_motor("usr60")
+    surface = steady_state.contact_surface(motor)
+    limit = motor.contact.mu * motor.contact.preload * surface.mean_radius
+    graph.start(load_constant_torque=0.6 * limit, publish_rate=200.0, duration=0.2)
+    graph.spin_until(lambda: graph.sim_time() >= 0.2)
+    held = graph.states[-1]
+    assert held.speed == 0.0 and held.position == 0.0
+    assert held.interface_torque == pytest.approx(0.6 * limit)
+    assert held.solver_status == MotorState.SOLVER_UNPOWERED
+    graph.states.clear()
+    graph.start(load_constant_torque=1.5 * limit, publish_rate=200.0, duration=0.1)
+    graph.spin_until(lambda: graph.sim_time() >= 0.1)
+    assert graph.states[-1].speed < -1.0  # the load drags it backward
+    assert graph.states[-1].interface_torque == pytest.approx(limit, rel=1e-6)
+
+
+def test_bad_commands_are_rejected_with_diagnostics_and_stale_ones_drop_the_drive(graph):
+    graph.command = _command()
+    graph.start(publish_rate=100.0, command_timeout=0.3, step_sync_timeout=0.2, duration=0.9)
+    graph.spin_until(lambda: graph.sim_time() >= 0.1)
+    for bad in (_command(amplitude=float("nan")), _command(amplitude=-5.0), _command(frequency=10e3),
+                _command(phase=float("inf"))):
+        graph.command = bad
+        t = graph.sim_time()
+        graph.spin_until(lambda t=t: graph.sim_time() >= t + 0.03)
+    running = graph.states[-1]
+    assert running.speed > 1.0  # the last good drive is kept (rejected commands do not reset the timeout)
+    graph.silent = True  # no more commands: stale after command_timeout
+    graph.spin_until(lambda: graph.sim_time() >= 0.9)
+    for m in graph.states:
+        assert all(math.isfinite(getattr(m, f)) for f in ("speed", "position", "input_power", "stator_amplitude",
+                                                          "stator_temperature", "interface_torque"))
+    texts = [(s.message, {kv.key: kv.value for kv in s.values}) for d in graph.diagnostics for s in d.status
+             if s.name == "twm_model: motor"]
+    assert any("rejected" in msg for msg, _ in texts)
+    assert int(texts[-1][1]["rejected_commands"]) >= 4
+    reasons = " ".join(v["last_rejection"] for _, v in texts)
+    assert "amplitude_a" in reasons and "frequency" in reasons
+    assert any("timed out" in msg for msg, _ in texts)
+    assert graph.states[-1].input_power == 0.0  # drive off
+
+
+def test_joint_state_velocity_is_the_derivative_of_position(graph):
+    graph.command = _command(150.0, 41.0e3)
+    graph.start(publish_rate=200.0, duration=0.15)
+    graph.spin_until(lambda: graph.sim_time() >= 0.15)
+    joints = [j for j in graph.joints if _ns(j.header.stamp) > 0.05e9]
+    assert all(j.name == ["twm_shaft"] for j in joints)
+    t = np.array([_ns(j.header.stamp) * 1e-9 for j in joints])
+    pos = np.array([j.position[0] for j in joints])
+    vel = np.array([j.velocity[0] for j in joints])
+    mid = 0.5 * (vel[1:] + vel[:-1])
+    assert np.allclose(np.diff(pos) / np.diff(t), mid, rtol=1e-3, atol=1e-6)
+    assert vel[-1] > 1.0
