@@ -36,7 +36,11 @@ def make_motor(two_sided=False, q_p=120.0):
         return iface.k_n, iface.c_n, iface.k_t, iface.c_t
 
     contact = SimpleNamespace(r_in=0.0265, r_out=0.0295, preload=160.0, mu=0.14, springs=springs)
-    return SimpleNamespace(n_waves=9, stator=stator, rotor=rotor, contact=contact, two_sided=two_sided)
+    return _Motor(n_waves=9, stator=stator, rotor=rotor, contact=contact, two_sided=two_sided)
+
+
+class _Motor(SimpleNamespace):
+    """A namespace that, like the real Motor, can be weakly referenced (the solvers cache per motor)."""
 
 
 @pytest.fixture

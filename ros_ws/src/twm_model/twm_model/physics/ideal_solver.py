@@ -69,22 +69,22 @@ class IdealProblem:
         """Contact kinematics on the march grid (depends only on surface, ω and n_steps)."""
         return ideal_wave.kinematics(self.surface, self.omega, self.n_steps)
 
-    @property
+    @cached_property
     def free_amplitude(self):
         """Uncoupled stator response |P| / |λ_s - ω²| [m kg^½] (2.65 without contact)."""
         return abs(self.forcing) / abs(self.lam_s - self.omega**2)
 
-    @property
+    @cached_property
     def friction_torque(self):
         """Torque if the whole preload slid at the mean contact radius, μ f r [N m] (3.11)."""
         return friction_torque(self.surface, self.interface.mu, self.preload)
 
-    @property
+    @cached_property
     def surface_speed(self):
         """Rotor speed matching the free wave's crest velocity at the mean radius [rad/s] (negative)."""
         return crest_speed(self.surface, self.omega, self.free_amplitude)
 
-    @property
+    @cached_property
     def damping(self):
         """γ_ω [N m s/rad]."""
         if self.gamma is not None:
@@ -165,13 +165,19 @@ def residual(problem, y, profiles=False):
     res = np.array([r_s.real, r_s.imag, r_r.real, r_r.imag, resp.axial_force - pr.preload,
                     resp.torque + pr.load_torque - pr.damping * speed])
     # Columns: A, ψ, p, q, h, Ω; contact derivatives come in the order A, p, q, h, Ω.
-    d_s = np.insert(-resp.d_stator_force, 1, -1j * drive)
+    cols = [0, 2, 3, 4, 5]
+    d_s = np.zeros(6, complex)
+    d_s[cols] = -resp.d_stator_force
     d_s[0] += k_s
-    d_r = np.insert(-resp.d_rotor_force, 1, 0.0)
+    d_s[1] = -1j * drive
+    d_r = np.zeros(6, complex)
+    d_r[cols] = -resp.d_rotor_force
     d_r[2] += k_r
     d_r[3] += 1j * k_r
-    jac = np.vstack([d_s.real, d_s.imag, d_r.real, d_r.imag, np.insert(resp.d_axial_force, 1, 0.0),
-                     np.insert(resp.d_torque, 1, 0.0)])
+    jac = np.zeros((6, 6))
+    jac[0], jac[1], jac[2], jac[3] = d_s.real, d_s.imag, d_r.real, d_r.imag
+    jac[4, cols] = resp.d_axial_force
+    jac[5, cols] = resp.d_torque
     jac[5, 5] -= pr.damping
     return res, jac, resp
 

@@ -11,6 +11,7 @@ a_r = p + iq [m kg^½], the rotor height h_r [m] and speed Ω [rad/s].
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -58,12 +59,12 @@ class ContactSurface:
         return cls(r, simpson_weights(n_radial) * (r_out - r_in), np.asarray(w_s, float),
                    np.asarray(vt_s, float), np.asarray(w_r, float), np.asarray(vt_r, float), faces)
 
-    @property
+    @cached_property
     def area_weight(self):
         """Weights of ∫∫ g r dr dθ for a θ-independent g [m^2]."""
         return TWO_PI * self.weight * self.r
 
-    @property
+    @cached_property
     def mean_radius(self):
         """Area-weighted mean contact radius [m]."""
         return float(np.sum(self.area_weight * self.r) / np.sum(self.area_weight))

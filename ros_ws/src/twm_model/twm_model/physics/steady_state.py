@@ -8,6 +8,7 @@ Sign conventions (DESIGN.md): positive speed is rotation toward +θ; the load to
 the drive produces, so ``load_torque > 0`` is a brake whichever way the motor turns.
 """
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -98,11 +99,19 @@ class OperatingPoint:
         return abs(self.input_power - self.output_power - self.losses.total) / max(abs(self.input_power), 1e-30)
 
 
+_SURFACES = {}
+
+
 def contact_surface(motor, n_radial=7):
-    """Radial sampling of the motor's contact annulus (7 points as in 5.1.3)."""
-    c = motor.contact
-    return ContactSurface.annulus(c.r_in, c.r_out, motor.stator.surface, motor.rotor.surface,
-                                  faces=2 if motor.two_sided else 1, n_radial=n_radial)
+    """Radial sampling of the motor's contact annulus (7 points as in 5.1.3), cached per motor object
+    (evaluating the Rayleigh-Ritz shapes costs milliseconds)."""
+    key = (id(motor), n_radial)
+    if key not in _SURFACES:
+        c = motor.contact
+        _SURFACES[key] = ContactSurface.annulus(c.r_in, c.r_out, motor.stator.surface, motor.rotor.surface,
+                                                faces=2 if motor.two_sided else 1, n_radial=n_radial)
+        weakref.finalize(motor, _SURFACES.pop, key, None)
+    return _SURFACES[key]
 
 
 def contact_interface(motor, omega):
