@@ -15,7 +15,7 @@ from twm_driver_emu.driver import Feedback
 
 @dataclass
 class PlantDouble:
-    f_r_ref: float = 39200.0  # jump (pull-out) frequency at 30 degC [Hz]
+    f_r_ref: float = 39600.0  # resonance at 30 degC [Hz]; the curve jumps down jump_margin_hz above it
     temp_coeff: float = -4.0e-4  # [1/K]
     k_hz: float = 550.0  # gain constant: sensor/drive gain = k / (f - f_r) [Hz]
     jump_margin_hz: float = 25.0  # the curve jumps down this far above f_r

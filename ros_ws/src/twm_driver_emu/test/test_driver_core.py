@@ -7,6 +7,7 @@ with the twm_model node are in tests/test_driver_with_model.py.
 import dataclasses
 import math
 
+import numpy as np
 import pytest
 from driver_plant_double import PlantDouble, run
 
@@ -25,11 +26,11 @@ from twm_driver_emu.driver import (
 from twm_driver_emu.driver.signals import PI, Encoder, wrap
 
 CFG = load_config("usr60")
-RATED = CFG.tracking.rated_speed_rad_s
+SPEED = 20.0  # rad/s: a mid-range setpoint, well above the floor on the test double
 
 
 def command(**kw):
-    base = dict(t=0.0, enable=True, direction=1, speed_setpoint=RATED)
+    base = dict(t=0.0, enable=True, direction=1, speed_setpoint=SPEED)
     base.update(kw)
     return Command(**base)
 
@@ -142,8 +143,7 @@ def test_amplitude_hold_follows_the_falling_resonance_where_fixed_frequency_does
     resonance_drift = log[-1][2]["resonance"] - log[0][2]["resonance"]
     assert drift < 0.5 * resonance_drift < 0  # tracked down by at least half the resonance shift
 
-    fixed_cmd = command(tracking_mode=TrackingMode.FIXED_FREQUENCY, fixed_frequency=f0,
-                        speed_setpoint=CFG.tracking.rated_speed_rad_s)
+    fixed_cmd = command(tracking_mode=TrackingMode.FIXED_FREQUENCY, fixed_frequency=f0)
     fixed = Driver(CFG)
     fplant = PlantDouble(k_hz=800.0)
     run(fixed, fplant, 5.0, fixed_cmd)
@@ -157,7 +157,7 @@ def test_the_speed_input_sets_the_amplitude_target_through_the_calibration():
     _, plant_lo, _, log_lo = start(6.0, cmd=command(speed_setpoint=10.0))
     _, plant_hi, _, log_hi = start(6.0, cmd=command(speed_setpoint=20.0))
     t = CFG.tracking
-    expected = [float(__import__("numpy").interp(v, t.calibration_speed_rad_s, t.calibration_sensor_v))
+    expected = [float(np.interp(v, t.calibration_speed_rad_s, t.calibration_sensor_v))
                 for v in (10.0, 20.0)]
     assert log_lo[-1][1].sensor_amplitude_target == pytest.approx(expected[0])
     assert log_hi[-1][1].sensor_amplitude_target == pytest.approx(expected[1])
@@ -174,13 +174,17 @@ def test_zero_setpoint_idles_the_output_and_a_new_setpoint_resweeps():
     assert log[0][1].state == State.SWEEPING and log[0][0].frequency == CFG.frequency.start_hz
 
 
-def test_phase_lock_holds_the_phase_shift_target():
-    cfg = CFG.with_overrides({"tracking.phase_shift_target_rad": -0.15})
-    cmd = command(tracking_mode=TrackingMode.PHASE_LOCK)
-    driver, plant, _, log = start(8.0, cfg=cfg, cmd=cmd)
+def test_phase_lock_holds_the_calibrated_phase_shift():
+    cmd = command(tracking_mode=TrackingMode.PHASE_LOCK, speed_setpoint=10.0)
+    driver, plant, _, log = start(8.0, cmd=cmd)
     status = log[-1][1]
+    t = CFG.tracking
+    target = float(np.interp(10.0, t.calibration_speed_rad_s, t.calibration_phase_shift_rad))
+    assert status.values["sensor_phase_shift_target"] == pytest.approx(target)
     assert status.state == State.TRACKING and not status.values["at_floor"]
-    assert status.values["sensor_phase_shift"] == pytest.approx(-0.15, abs=0.005)
+    assert status.values["sensor_phase_shift"] == pytest.approx(target, abs=0.005)
+    assert math.isnan(status.sensor_amplitude_target)
+    assert status.amplitude_a == CFG.output.voltage_peak
     assert driver.pullout_count == 0
 
 
@@ -236,13 +240,13 @@ def test_reversal_ramps_through_zero_before_the_phase_flips():
     assert abs(log[up - 1][2]["speed"]) < CFG.protection.reversal_speed_rad_s + 0.2  # restarted from ~rest
     _, status, snap = log[-1]
     assert status.state == State.TRACKING and status.phase_b == pytest.approx(-math.pi / 2)
-    assert snap["speed"] < -0.9 * RATED
-    assert status.speed_setpoint == -RATED
+    assert snap["speed"] < -0.9 * SPEED
+    assert status.speed_setpoint == -SPEED
     assert driver.pullout_count == 0
 
 
 # An amplitude target above what the double can reach anywhere above its jump.
-UNREACHABLE = {"tracking.calibration_sensor_v": [0.0, 8.23, 19.44, 30.0, 40.74, 59.41, 73.04, 85.70, 1000.0]}
+UNREACHABLE = {"tracking.calibration_sensor_v": list(CFG.tracking.calibration_sensor_v[:-1]) + [1000.0]}
 
 
 # -- pull-out ------------------------------------------------------------------------------------------------
@@ -289,7 +293,7 @@ def test_floor_is_the_lowest_stable_frequency_compensated_for_temperature():
 
 
 def test_a_target_below_the_floor_stops_at_the_floor():
-    cfg = CFG.with_overrides({"frequency.nominal_resonance_hz": 40800.0})
+    cfg = dataclasses.replace(CFG, rotors={"nom": {"lowest_stable_hz": 41300.0}})
     _, plant, _, log = start(6.0, cfg=cfg, cmd=command(speed_setpoint=1000.0))
     status = log[-1][1]
     assert status.frequency == pytest.approx(status.frequency_floor, abs=1.0)

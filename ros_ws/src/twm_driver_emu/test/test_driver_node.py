@@ -85,7 +85,7 @@ class Harness:
         return future.result()
 
     def publish_command(self, t, **kw):
-        msg = DriverCommand(enable=True, direction=1, speed_setpoint=24.08, **kw)
+        msg = DriverCommand(enable=True, direction=1, speed_setpoint=20.0, **kw)
         msg.header.stamp.sec, msg.header.stamp.nanosec = to_stamp(t)
         self.pub_cmd.publish(msg)
 
@@ -224,7 +224,7 @@ def test_speed_loop_with_the_encoder_over_the_graph():
     try:
         d, s = h.run(8.0, command=dict(speed_mode=DriverCommand.SPEED_VIA_FREQUENCY))
         assert s.speed_mode == DriverCommand.SPEED_VIA_FREQUENCY
-        assert h.plant.speed == pytest.approx(24.08, rel=0.03)
+        assert h.plant.speed == pytest.approx(20.0, rel=0.03)
     finally:
         h.close()
 

@@ -52,8 +52,9 @@ tracking:
   # model: no-load speed against sensor amplitude at 150 Vp, 30 degC, frequencies 45 -> 41.4 kHz
   calibration_speed_rad_s: [0.0, 0.74, 2.12, 5.67, 10.46, 16.93, 21.48, 24.5, 27.46]
   calibration_sensor_v: [0.0, 9.09, 14.61, 24.93, 37.03, 54.21, 70.15, 81.2, 92.23]
-  # judgement (placeholder): speed against drive voltage at the rated frequency
-  calibration_voltage_v: [0.0, 40.0, 80.0, 100.0, 110.0, 125.0, 140.0, 150.0, 150.0]
+  # not calibrated for phase lock yet (run scripts/calibrate_driver.py): a flat table holds the start
+  # frequency's phase
+  calibration_phase_shift_rad: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
   rated_speed_rad_s: 21.48         # model: at 41.8 kHz, 150 Vp, 30 degC
   stop_below_rad_s: 0.05
   amplitude_gain_hz_per_s: 3000.0
@@ -61,7 +62,6 @@ tracking:
   sensor_filter_s: 0.02
   noisy_filter_s: 0.2
   noisy_gain_factor: 0.3
-  phase_shift_target_rad: -0.3
   phase_gain_hz_per_s_per_rad: 3000.0
 
 speed_loop:

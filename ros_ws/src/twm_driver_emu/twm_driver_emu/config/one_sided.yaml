@@ -56,8 +56,9 @@ tracking:
   # model: no-load speed against sensor amplitude at 150 Vp, 30 degC, frequencies 34 -> 30.2 kHz
   calibration_speed_rad_s: [0.0, 0.40, 1.91, 4.53, 7.11, 10.77, 13.83, 19.27, 32.25]
   calibration_sensor_v: [0.0, 2.19, 4.79, 8.33, 12.18, 19.40, 25.64, 36.97, 63.91]
-  # judgement (placeholder): speed against drive voltage at the rated frequency
-  calibration_voltage_v: [0.0, 40.0, 80.0, 100.0, 110.0, 125.0, 140.0, 150.0, 150.0]
+  # not calibrated for phase lock yet (run scripts/calibrate_driver.py): a flat table holds the start
+  # frequency's phase
+  calibration_phase_shift_rad: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
   rated_speed_rad_s: 10.77         # model: at 31.4 kHz, 150 Vp, 30 degC
   stop_below_rad_s: 0.05
   amplitude_gain_hz_per_s: 3000.0
@@ -65,7 +66,6 @@ tracking:
   sensor_filter_s: 0.02
   noisy_filter_s: 0.2
   noisy_gain_factor: 0.3
-  phase_shift_target_rad: -0.3
   phase_gain_hz_per_s_per_rad: 3000.0
 
 speed_loop:

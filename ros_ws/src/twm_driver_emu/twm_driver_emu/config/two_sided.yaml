@@ -55,8 +55,9 @@ tracking:
   # no sensor: the amplitude calibration is unused (kept for the schema)
   calibration_speed_rad_s: [0.0, 5.0, 10.0, 15.0, 20.0]
   calibration_sensor_v: [0.0, 1.0, 2.0, 3.0, 4.0]
-  # judgement (placeholder): speed against drive voltage at 32 kHz
-  calibration_voltage_v: [0.0, 80.0, 120.0, 150.0, 175.0]
+  # not calibrated for phase lock yet (run scripts/calibrate_driver.py): a flat table holds the start
+  # frequency's phase
+  calibration_phase_shift_rad: [0.0, 0.0, 0.0, 0.0, 0.0]
   rated_speed_rad_s: 20.0          # judgement
   stop_below_rad_s: 0.05
   amplitude_gain_hz_per_s: 3000.0
@@ -64,7 +65,6 @@ tracking:
   sensor_filter_s: 0.02
   noisy_filter_s: 0.2
   noisy_gain_factor: 0.3
-  phase_shift_target_rad: -0.3
   phase_gain_hz_per_s_per_rad: 3000.0
 
 speed_loop:

@@ -10,13 +10,20 @@ description: >-
 sensor_electrode: true
 
 # Rotor-specific settings: the lowest stable frequency at 150 Vp and 30 degC (contact instability, "squeal",
-# thesis 4.1; the same values as the motor preset's lowest_stable_hz) and calibration overrides.
+# thesis 4.1; the same values as the motor preset's lowest_stable_hz) and calibration overrides (model:
+# scripts/calibrate_driver.py --preset usr60 --rotor <rotor>).
 default_rotor: nom
 rotors:
   nom: {lowest_stable_hz: 40600.0}       # "could only be driven down as far as 40.6kHz" (4.1)
   "0.095": {}                            # "nearly impossible to drive" (4.1): no floor known
   "0.105": {lowest_stable_hz: 40100.0}   # "would not run below 40.1kHz" (4.1)
-  "0.115": {lowest_stable_hz: 40500.0}   # "could be driven stably at 40.5kHz" (4.1)
+  "0.115":                               # "could be driven stably at 40.5kHz" (4.1); Figure 3.41's rotor
+    lowest_stable_hz: 40500.0
+    frequency.nominal_resonance_hz: 39560.0
+    tracking.calibration_speed_rad_s: [0.0, 0.67, 1.05, 1.74, 2.32, 3.2, 4.56, 6.68, 10.07, 15.77, 21.15, 24.64, 28.2, 32.63]
+    tracking.calibration_sensor_v: [0.0, 10.29, 12.3, 15.27, 17.39, 20.22, 24.16, 29.92, 38.88, 53.95, 70.16, 82.92, 97.55, 116.57]
+    tracking.calibration_phase_shift_rad: [0.0, 0.0, 0.0, 0.0, -0.004, -0.011, -0.025, -0.052, -0.102, -0.2, -0.263, -0.263, -0.263, -0.263]
+    tracking.rated_speed_rad_s: 28.2     # at 40.75 kHz
   "0.125": {}
   "0.135": {}
 
@@ -27,7 +34,7 @@ frequency:
   slew_hz_per_s: 4000.0            # judgement: the VCO's rate limit for the tracking loops
   temp_coeff_per_k: -4.0e-4        # thesis 5.3.2: stator -0.4 % per 10 K (compensation of floor/estimate)
   reference_temperature_c: 30.0    # thesis: the motors were characterised at 30 degC
-  nominal_resonance_hz: 39200.0    # model: pull-out frequency at 150 Vp, 30 degC, no load
+  nominal_resonance_hz: 39600.0    # model: pull-out (jump-down) frequency at 150 Vp, 30 degC, no load
   floor_margin_hz: 150.0           # judgement
   default_fixed_hz: 40800.0        # judgement: the rated operating frequency
 
@@ -55,19 +62,19 @@ supply:
   undervoltage_release_fraction: 0.6
 
 tracking:
-  # model: no-load speed against sensor amplitude at 150 Vp, 30 degC, frequencies 44 -> 40.5 kHz
-  calibration_speed_rad_s: [0.0, 0.42, 3.08, 6.87, 11.26, 19.06, 24.08, 27.84, 29.91]
-  calibration_sensor_v: [0.0, 8.23, 19.44, 30.0, 40.74, 59.41, 73.04, 85.70, 92.86]
-  # judgement (placeholder): speed against drive voltage at the rated frequency
-  calibration_voltage_v: [0.0, 40.0, 80.0, 100.0, 110.0, 125.0, 140.0, 150.0, 150.0]
-  rated_speed_rad_s: 24.08         # model: at 40.8 kHz, 150 Vp, 30 degC
+  # model (scripts/calibrate_driver.py): no-load speed against sensor amplitude and against the sensor phase
+  # shift from its 44 kHz value, 150 Vp, 30 degC, 44 -> 40.6 kHz. The phase shift turns back below ~41.3 kHz:
+  # phase lock cannot go faster than ~20 rad/s (its table is flat there).
+  calibration_speed_rad_s: [0.0, 0.66, 1.01, 1.67, 2.21, 3.01, 4.23, 6.09, 9.01, 13.8, 19.86, 23.52, 26.91, 30.8]
+  calibration_sensor_v: [0.0, 10.18, 12.08, 14.86, 16.83, 19.43, 22.99, 28.08, 35.84, 48.5, 65.83, 78.2, 91.53, 107.79]
+  calibration_phase_shift_rad: [0.0, 0.0, 0.0, 0.0, -0.003, -0.01, -0.024, -0.049, -0.096, -0.186, -0.292, -0.292, -0.292, -0.292]
+  rated_speed_rad_s: 26.91         # model: no-load speed at the rated frequency 40.84 kHz
   stop_below_rad_s: 0.05
   amplitude_gain_hz_per_s: 3000.0
   sweep_done_fraction: 1.0
   sensor_filter_s: 0.02
   noisy_filter_s: 0.2
   noisy_gain_factor: 0.3
-  phase_shift_target_rad: -0.3
   phase_gain_hz_per_s_per_rad: 3000.0
 
 speed_loop:

@@ -63,20 +63,20 @@ class SupplyConfig:
 
 @dataclass(frozen=True)
 class TrackingConfig:
-    # Factory calibration: no-load speed [rad/s] against sensor amplitude [V peak] at output.voltage_peak and
-    # the reference temperature; speed_setpoint maps to the amplitude target through it.
+    # Factory calibration at output.voltage_peak, no load, the reference temperature: no-load speed [rad/s]
+    # against the sensor amplitude [V peak] (amplitude hold: speed_setpoint -> amplitude target) and against
+    # the sensor phase shift from its start-frequency value [rad] (phase lock: speed_setpoint -> phase target;
+    # non-increasing, flat where the phase turns back near resonance).
     calibration_speed_rad_s: tuple = (0.0, 10.0, 20.0, 30.0)
     calibration_sensor_v: tuple = (0.0, 35.0, 62.0, 93.0)
-    # Open-loop speed -> voltage calibration for phase lock and fixed frequency (at the rated frequency).
-    calibration_voltage_v: tuple = (0.0, 60.0, 110.0, 150.0)
-    rated_speed_rad_s: float = 25.0  # speed at the rated sensor amplitude [rad/s]
+    calibration_phase_shift_rad: tuple = (0.0, -0.1, -0.29, -0.29)
+    rated_speed_rad_s: float = 25.0  # no-load speed at the rated frequency [rad/s]
     stop_below_rad_s: float = 0.05  # setpoints below this idle the output (motor holds by friction)
     amplitude_gain_hz_per_s: float = 3000.0  # integral gain of the amplitude hold per unit relative error
     sweep_done_fraction: float = 1.0  # sweep ends when sensor amplitude >= this x target
     sensor_filter_s: float = 0.02  # sensor low-pass time constant [s]
     noisy_filter_s: float = 0.2  # time constant when the sensor is flagged noisy [s]
     noisy_gain_factor: float = 0.3  # amplitude/phase loop gain factor when noisy
-    phase_shift_target_rad: float = -0.3  # phase-lock target: sensor phase minus its value at start_hz [rad]
     phase_gain_hz_per_s_per_rad: float = 3000.0  # integral gain of the phase lock [Hz/s per rad]
 
 
@@ -181,10 +181,13 @@ class DriverConfig:
         if not 0.0 < o.voltage_peak <= o.voltage_limit_peak:
             raise ValueError("output.voltage_peak must be in (0, voltage_limit_peak]")
         n = len(t.calibration_speed_rad_s)
-        if n < 2 or len(t.calibration_sensor_v) != n or len(t.calibration_voltage_v) != n:
+        if n < 2 or len(t.calibration_sensor_v) != n or len(t.calibration_phase_shift_rad) != n:
             raise ValueError("tracking calibration lists need equal lengths >= 2")
         if any(b <= a for a, b in zip(t.calibration_speed_rad_s, t.calibration_speed_rad_s[1:], strict=False)):
             raise ValueError("tracking.calibration_speed_rad_s must increase")
+        ph = t.calibration_phase_shift_rad
+        if any(b > a for a, b in zip(ph, ph[1:], strict=False)) or ph[0] > 0.0:
+            raise ValueError("tracking.calibration_phase_shift_rad must be <= 0 and non-increasing")
         for name in ("sweep_rate_hz_per_s", "slew_hz_per_s"):
             if getattr(f, name) <= 0:
                 raise ValueError(f"frequency.{name} must be > 0")

@@ -399,6 +399,7 @@ class Driver:
         setpoint = max(0.0, cmd.speed_setpoint) if cmd is not None and math.isfinite(cmd.speed_setpoint) else 0.0
         a_rated = interp(tc.rated_speed_rad_s, tc.calibration_speed_rad_s, tc.calibration_sensor_v)
         a_target = NAN
+        phase_target = NAN
         v_work = o.voltage_peak
         phase_mag = math.pi / 2
         display = None
@@ -452,8 +453,11 @@ class Driver:
                 elif speed_mode is SpeedMode.VIA_PHASE:
                     a_target = a_rated * derate
             else:
+                if tracking is TrackingMode.PHASE_LOCK:
+                    s_ref = setpoint if speed_mode is SpeedMode.OPEN_LOOP else tc.rated_speed_rad_s
+                    phase_target = interp(s_ref * derate, tc.calibration_speed_rad_s, tc.calibration_phase_shift_rad)
                 if speed_mode is SpeedMode.OPEN_LOOP:
-                    v_work = interp(setpoint, tc.calibration_speed_rad_s, tc.calibration_voltage_v) * derate
+                    v_work = o.voltage_peak * derate
                 elif speed_mode is SpeedMode.VIA_AMPLITUDE:
                     self.pi_amp.kp, self.pi_amp.ki = sl.kp_amplitude_v, sl.ki_amplitude_v
                     self.pi_amp.lo, self.pi_amp.hi = o.min_voltage_peak, o.voltage_limit_peak * derate
@@ -495,9 +499,9 @@ class Driver:
                         if math.isfinite(a_f) and a_target > 0:
                             closeness = min(max(2.0 * (1.0 - a_f / a_target), 0.1), 1.0)
                     elif tracking is TrackingMode.PHASE_LOCK:
-                        done = math.isfinite(phase_shift) and phase_shift <= tc.phase_shift_target_rad
-                        if math.isfinite(phase_shift) and tc.phase_shift_target_rad < 0:
-                            closeness = min(max(2.0 * (1.0 - phase_shift / tc.phase_shift_target_rad), 0.1), 1.0)
+                        done = math.isfinite(phase_shift) and phase_shift <= phase_target
+                        if math.isfinite(phase_shift) and phase_target < 0:
+                            closeness = min(max(2.0 * (1.0 - phase_shift / phase_target), 0.1), 1.0)
                     else:
                         fixed = self._fixed_frequency(notes)
                         done = self.f_cmd <= fixed
@@ -524,7 +528,7 @@ class Driver:
                         self.f_cmd -= min(max(step, -max_step), max_step)
                 elif tracking is TrackingMode.PHASE_LOCK:
                     if math.isfinite(phase_shift):
-                        err = phase_shift - tc.phase_shift_target_rad
+                        err = phase_shift - phase_target
                         step = tc.phase_gain_hz_per_s_per_rad * gain_factor * err * dt
                         self.f_cmd -= min(max(step, -max_step), max_step)
                 else:
@@ -643,6 +647,7 @@ class Driver:
             fault_flags=int(flags), active_faults=names, level=level, message=message, notes=notes,
             values={
                 "sensor_amplitude_filtered": a_f, "sensor_phase_shift": phase_shift,
+                "sensor_phase_shift_target": phase_target if running else NAN,
                 "sensor_noise_std": sigma, "resonance_source": self.resonance.effective_source,
                 "pullout_count": self.pullout_count, "derate": derate, "output_limit": self.stage.v_max,
                 "saturated": warn_sat, "foldback": self.stage.foldback, "at_floor": self.at_floor,
