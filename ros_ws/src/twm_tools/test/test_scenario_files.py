@@ -127,7 +127,9 @@ def test_changes_due_at_zero_become_start_parameters():
          "driver_params": {"command_timeout": 1.0}, "fault": {"inject": "sensor_noisy", "magnitude": 0.5}},
         {"at": 1.0, "load": {"viscous": 0.01}},
     ]))
-    model, driver, command, faults, load = ScenarioRunner(s, mode="stepping").start_parameters()
+    runner = ScenarioRunner(s, mode="stepping")
+    model, driver = runner.node_parameters()
+    command, faults, load = runner.command, runner._faults0, runner._load
     assert model["mode"] == "stepping" and model["step_sync"] is True
     assert model["ambient_temperature"] == 25.0 and model["cooling"] == "forced_air"
     assert model["load_constant_torque"] == 0.1
@@ -136,5 +138,5 @@ def test_changes_due_at_zero_become_start_parameters():
     assert command["enable"] is True and command["speed_setpoint"] == 7.0
     assert [f.args["name"] for f in faults] == ["sensor_noisy"]
     assert load["constant_torque"] == 0.1 and load["viscous"] == 0.0  # the later load step keeps the torque
-    rt_model, rt_driver, *_ = ScenarioRunner(s, mode="realtime").start_parameters()
+    rt_model, rt_driver = ScenarioRunner(s, mode="realtime").node_parameters()
     assert rt_model["mode"] == "realtime" and rt_driver["use_sim_time"] is False

@@ -130,8 +130,16 @@ class Replayer:
         if self._thread is not None:
             self._thread.join(timeout=5)
 
-    def close(self):
+    def close(self, ack_timeout: float = 5.0):
+        """Stop, wait until reliable subscribers acknowledged what was sent (so nothing is lost on exit), clean up."""
+        from rclpy.duration import Duration
+
         self.stop()
+        for pub in self.publishers.values():
+            try:
+                pub.wait_for_all_acked(Duration(seconds=ack_timeout))
+            except Exception:  # noqa: BLE001 - best effort: a best-effort publisher has nothing to wait for
+                pass
         for pub in self.publishers.values():
             self.node.destroy_publisher(pub)
         if self.clock_pub is not None:
@@ -254,7 +262,35 @@ def add_arguments(parser: argparse.ArgumentParser):
         "--wait-for-subscribers", type=float, default=0.0, metavar="SEC",
         help="wait up to SEC seconds for every replayed topic to have a subscriber before starting",
     )
+    parser.add_argument(
+        "--resimulate", action="store_true",
+        help="start fresh model and driver nodes (headless stepping, start parameters from the bag) and replay the "
+             "recorded DriverCommands and scenario changes into them in lockstep; records the new run under runs/",
+    )
+    parser.add_argument("--drive-commands", action="store_true",
+                        help="with --resimulate: replay /twm/drive_command into a fresh model alone (no driver)")
+    parser.add_argument("-o", "--output", help="with --resimulate: run directory of the new run")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def resimulate(args) -> int:
+    from twm_tools.scenario_runner import Resimulation, RunError
+
+    try:
+        run = Resimulation(args.bag, drive_commands=args.drive_commands, run_dir=args.output,
+                           progress=not args.no_progress)
+    except (BagError, RunError, ValueError) as exc:
+        sys.stderr.write(f"twm replay: {exc}\n")
+        return 2
+    print(f"Resimulating {args.bag} ({run.command_topic} into fresh "
+          f"{'driver and model' if run.needs_driver else 'model'}) into {run.run_dir}", flush=True)
+    try:
+        result = run.run()
+    except RunError as exc:
+        sys.stderr.write(f"twm replay: {exc}\n")
+        return 1
+    print(f"Ran {result.sim_duration:.2f} s in {result.wall_time:.1f} s; the new bag is {result.bag}")
+    return 0
 
 
 def run(args) -> int:
@@ -262,6 +298,8 @@ def run(args) -> int:
 
     from tqdm import tqdm
 
+    if args.resimulate:
+        return resimulate(args)
     try:
         remap = parse_remap(args.remap)
         bag = Bag(args.bag)

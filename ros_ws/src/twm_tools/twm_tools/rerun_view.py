@@ -446,12 +446,13 @@ def screenshot_cli(rrd_path, png_path, *, window_size="1280x720", timeout=180.0)
     return proc
 
 
-def screenshot(rrd_path, png_path, *, settle: float = 1.5, timeout: float = 60.0):
+def screenshot(rrd_path, png_path, *, at: float | None = None, settle: float = 1.5, timeout: float = 60.0):
     """Open ``rrd_path`` in a headless Rerun viewer, wait until it has loaded and drawn, save ``png_path``.
 
     Uses the viewer's control API (``rerun.experimental.ViewerClient``): the viewer runs headless (a
     software Vulkan rasterizer is enough: Debian ``mesa-vulkan-drivers``) on a free local port and quits
-    afterwards. ``settle`` seconds are left for the views to compute their plots.
+    afterwards. ``at``: put the time cursor there first (seconds on the ``time`` timeline; default: the end).
+    ``settle`` seconds are left for the views to compute their plots.
     """
     import os
     import time
@@ -473,6 +474,8 @@ def screenshot(rrd_path, png_path, *, settle: float = 1.5, timeout: float = 60.0
             if time.monotonic() > deadline:
                 raise TimeoutError(f"the viewer did not finish loading {rrd_path} within {timeout} s")
             time.sleep(0.1)
+        if at is not None:
+            viewer.set_time(TIME, duration=float(at), play_state="paused")
         time.sleep(settle)
         viewer.save_screenshot(os.path.abspath(png_path))
     finally:

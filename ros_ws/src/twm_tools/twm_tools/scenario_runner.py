@@ -351,12 +351,16 @@ class NodeRun:
                 if self.mode == "stepping":
                     self._wait(lambda: self._recorder_matched(DRIVER_OUTPUTS), "the recorder to see the driver", procs)
             self._procs = procs
-            if self.mode == "stepping":
-                self.prime(0)
+            if self.mode == "stepping" and self.needs_driver:
+                self.prime(0)  # the driver holds it until the model's first feedback
             model_exe = find_executable(*MODEL_EXECUTABLE)
             procs.append(NodeProcess("model", [model_exe, "--ros-args", "-r", f"__ns:={NAMESPACE}",
                                                "--params-file", str(model_file)], env, run_dir / "logs" / "model.log"))
             if self.mode == "stepping":
+                if not self.needs_driver:  # commands go straight to the model: once it listens (it waits at t = 0)
+                    self._wait(lambda: self.pub_command.get_subscription_count() > 0,
+                               "the model's drive_command subscription", procs)
+                    self.prime(0)
                 self._run_stepping(procs, interrupted)
             else:
                 outputs = MODEL_OUTPUTS + (DRIVER_OUTPUTS if self.needs_driver else [])

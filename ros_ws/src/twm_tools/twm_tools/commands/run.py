@@ -51,7 +51,7 @@ def parse_overrides(items):
     return model, driver
 
 
-def outputs(result, *, rrd=False, summary=False, screenshot=False, progress=True):
+def outputs(result, *, rrd=False, summary=False, screenshot=False, progress=True, screenshot_at=None):
     """Convert/plot a finished run; returns {label: path} of what exists."""
     files = {"run directory": result.run_dir, "bag (rosbag2 MCAP)": result.bag}
     if rrd:
@@ -74,7 +74,7 @@ def outputs(result, *, rrd=False, summary=False, screenshot=False, progress=True
             from twm_tools.rerun_view import screenshot as take
 
             try:
-                files["Rerun screenshot"] = pathlib.Path(take(rrd_path, result.run_dir / "rerun.png"))
+                files["Rerun screenshot"] = pathlib.Path(take(rrd_path, result.run_dir / "rerun.png", at=screenshot_at))
             except Exception as exc:  # noqa: BLE001 - the screenshot is a bonus; say why it is missing
                 sys.stderr.write(f"(no Rerun screenshot: {str(exc).splitlines()[0]})\n")
     if summary:

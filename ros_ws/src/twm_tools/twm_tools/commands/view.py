@@ -31,6 +31,7 @@ def register(subparsers):
     parser.add_argument("--force", action="store_true", help="convert again even if the .rrd is up to date")
     parser.add_argument("--no-viewer", action="store_true", help="only convert (or only --save, live)")
     parser.add_argument("--screenshot", metavar="PNG", help="save a screenshot of the recording (headless viewer)")
+    parser.add_argument("--at", type=float, metavar="SEC", help="with --screenshot: time cursor position [s]")
     parser.add_argument("--live", action="store_true", help="view the running graph live")
     parser.add_argument("--connect", metavar="URL", help="live: stream to this viewer (rerun+http://HOST:PORT/proxy)")
     parser.add_argument("--save", metavar="RRD", help="live: also write everything to this .rrd file")
@@ -104,7 +105,7 @@ def run(args):
         else:
             print(f"{rrd} is up to date with {bag}")
     if args.screenshot:
-        screenshot(rrd, args.screenshot)
+        screenshot(rrd, args.screenshot, at=args.at)
         print(f"Saved a screenshot to {args.screenshot}")
     if not args.no_viewer:
         open_viewer(rrd)
