@@ -7,7 +7,7 @@ import math
 
 import pytest
 import yaml
-from twm_bag_compare import plain
+from twm_bag_compare import by_topic, plain, read_both
 
 from twm_tools.bag_reader import Bag
 from twm_tools.scenario import parse
@@ -72,7 +72,9 @@ def test_run_directory_holds_the_bag_the_scenario_and_how_it_ran(short_run):
 
 
 def test_every_topic_is_recorded_on_every_step(short_run):
+    records = by_topic(read_both(short_run.bag))  # rosbags and mcap-ros2-support agree message by message
     with Bag(short_run.bag) as bag:
+        assert {t: len(m) for t, m in records.items()} == {t: i.message_count for t, i in bag.topics.items()}
         assert set(RECORDED_TOPICS) | {"/twm/driver_command", EVENT_TOPIC} <= set(bag.topics)
         assert bag.custom_data["scenario"] == "short" and bag.custom_data["preset"] == "usr60"
         for topic in ("/twm/motor_state", "/twm/electrical_feedback", "/twm/driver_status", "/twm/drive_command"):

@@ -141,8 +141,12 @@ def motor_geometry(preset: str | None):
 
 
 def blueprint(exaggeration: float = 2000.0) -> rrb.Blueprint:
-    def ts(origin, name, **kw):
-        return rrb.TimeSeriesView(origin=origin, name=name, **kw)
+    from rerun.encodings import TimeRange, TimeRangeBoundary
+
+    whole_run = rrb.TimeAxis(view_range=TimeRange(start=TimeRangeBoundary.infinite(), end=TimeRangeBoundary.infinite()))
+
+    def ts(origin, name, **kw):  # every plot shows the whole run, wherever the time cursor is
+        return rrb.TimeSeriesView(origin=origin, name=name, axis_x=whole_run, **kw)
 
     return rrb.Blueprint(
         rrb.Horizontal(

@@ -56,9 +56,7 @@ def run(args):
         return 130
     print(f"  ran {result.sim_duration:.2f} s in {result.wall_time:.1f} s ({result.ticks} steps, "
           f"{result.messages} messages)", flush=True)
-    # the screenshot shows the warm-up under load (the cursor 3/4 through the run), not the final stop
-    files = outputs(result, rrd=True, summary=True, screenshot=not args.no_screenshot, progress=not args.no_progress,
-                    screenshot_at=0.75 * scenario.duration)
+    files = outputs(result, rrd=True, summary=True, screenshot=not args.no_screenshot, progress=not args.no_progress)
     n = numbers(result.bag)
     print(f"  max speed {n['max_speed_rad_s']:.2f} rad/s, max output power {n['max_output_power_w']:.2f} W, "
           f"max efficiency {100 * n['max_efficiency']:.1f} %, final stator temperature "

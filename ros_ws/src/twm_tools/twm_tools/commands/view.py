@@ -27,7 +27,8 @@ def register(subparsers):
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument("path", nargs="?", help="bag directory, run directory (runs/<name>/) or .rrd file")
-    parser.add_argument("-o", "--output", help="where to write the .rrd (default: next to the bag; run.rrd for a run)")
+    parser.add_argument("-o", "--output", help="where to write the .rrd (default: run.rrd in a run directory, "
+                                                  "else runs/<bag name>.rrd)")
     parser.add_argument("--force", action="store_true", help="convert again even if the .rrd is up to date")
     parser.add_argument("--no-viewer", action="store_true", help="only convert (or only --save, live)")
     parser.add_argument("--screenshot", metavar="PNG", help="save a screenshot of the recording (headless viewer)")
@@ -50,9 +51,11 @@ def resolve(path: pathlib.Path, output):
     """(bag directory or None, .rrd path) for what the user named."""
     if path.suffix == ".rrd":
         return None, path
+    if (path.parent / "run.yaml").is_file() and (path / "metadata.yaml").is_file():  # runs/<name>/bag
+        path = path.parent
     if (path / "bag" / "metadata.yaml").is_file() or (path / "run.yaml").is_file():
         return path / "bag", pathlib.Path(output) if output else path / "run.rrd"
-    return path, pathlib.Path(output) if output else path.parent / f"{path.name}.rrd"
+    return path, pathlib.Path(output) if output else pathlib.Path("runs") / f"{path.name}.rrd"
 
 
 def open_viewer(rrd) -> bool:
@@ -82,6 +85,7 @@ def run(args):
         sys.stderr.write(f"twm view: {path} does not exist\n")
         return 2
     bag, rrd = resolve(path, args.output)
+    rrd.parent.mkdir(parents=True, exist_ok=True)
     if bag is not None:
         stale = not rrd.exists() or args.force or rrd.stat().st_mtime < max(p.stat().st_mtime for p in bag.iterdir())
         if stale:
