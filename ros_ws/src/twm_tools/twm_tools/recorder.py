@@ -288,15 +288,22 @@ def run(args) -> int:
         print(f"Recording to {recorder.path} (Ctrl-C to stop)", flush=True)
     deadline = time.monotonic() + args.duration if args.duration > 0 else None
     shown = set()
+    from tqdm import tqdm
+
+    bar = tqdm(unit="msg", desc="recorded", file=sys.stderr, disable=args.quiet or not sys.stderr.isatty(), leave=False)
     try:
         while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
             executor.spin_once(timeout_sec=0.05)
             if not args.quiet and len(recorder.topics) != len(shown):
                 for name in sorted(set(recorder.topics) - shown):
-                    print(f"  subscribed {name} [{recorder.topics[name]}]", flush=True)
+                    tqdm.write(f"  subscribed {name} [{recorder.topics[name]}]", file=sys.stdout)
+                    sys.stdout.flush()
                 shown = set(recorder.topics)
+            if bar.n != recorder.message_count:
+                bar.update(recorder.message_count - bar.n)
         drain(executor, lambda: recorder.message_count)  # what has arrived is recorded too
     finally:
+        bar.close()
         recorder.close()
         executor.shutdown()
         node.destroy_node()
