@@ -2,6 +2,11 @@
 traveling-wave display, the real viewer's headless screenshot (not blank, plots drawn) and the live view."""
 
 import math
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -164,3 +169,40 @@ def test_live_view_logs_what_the_graph_publishes(tmp_path):
     rows = read_rrd(out)
     assert rows["/speed/motor"] == n and rows["/temperature/sensor"] == n
     assert rows["/wave3d/stator"] >= 1
+
+
+@pytest.mark.ros
+def test_twm_view_live_streams_a_running_graph_to_a_connected_viewer(tmp_path):
+    """`twm view --live --connect URL`: a headless Rerun viewer receives the graph's data while it runs."""
+    from rerun.experimental import ViewerClient
+
+    from twm_tools.rerun_view import _free_port, _viewer_executable
+
+    port = _free_port()
+    viewer = ViewerClient.spawn(headless=True, port=port, hide_welcome_screen=True, executable_path=_viewer_executable())
+    peer = subprocess.Popen([sys.executable, str(pathlib.Path(__file__).with_name("twm_tools_peer.py")), "0", "100"],
+                            stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        twm = shutil.which("twm", path=os.path.dirname(sys.executable))
+        saved = tmp_path / "live.rrd"
+        r = subprocess.run([twm, "view", "--live", "--connect", f"rerun+http://127.0.0.1:{port}/proxy",
+                            "--save", str(saved), "--duration", "6"], capture_output=True, text=True, timeout=120)
+        assert r.returncode == 0, r.stderr
+        logged = int(r.stdout.split("Logged ")[1].split()[0])
+        assert logged > 100, r.stdout
+        deadline = time.monotonic() + 30
+        entities = set()
+        while time.monotonic() < deadline:
+            state = viewer.get_state()
+            if state.recordings:
+                schema = viewer.get_recording_schema(state.recordings[0].store_id, paths_only=True)
+                entities = {e.entity_path for e in schema.entities}
+                if "/speed/motor" in entities:
+                    break
+            time.sleep(0.2)
+        assert {"/speed/motor", "/temperature/stator", "/wave3d/stator"} <= entities, sorted(entities)
+        assert read_rrd(saved)["/speed/motor"] > 50  # and the same data in the saved file
+    finally:
+        peer.stdin.close()
+        peer.wait(timeout=15)
+        viewer.quit()
