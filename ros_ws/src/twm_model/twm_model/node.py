@@ -124,7 +124,8 @@ class MotorModelNode(Node):
         self.create_service(SetLoad, "set_load", self._on_set_load)
         self.add_on_set_parameters_callback(self._on_parameters)
 
-        self._lock = threading.Lock()
+        self._lock = threading.RLock()
+        self._sync = threading.Condition(self._lock)
         self._pending = []  # (stamp_ns, Drive or None) in stepping mode
         self._last_command_ns = None
         self._latest_stamp_ns = -1
@@ -153,23 +154,27 @@ class MotorModelNode(Node):
 
     def _on_command(self, msg):
         stamp = _stamp_to_ns(msg.header.stamp)
-        if self.mode == "stepping":  # a rejected command still answers the lockstep for its time
-            self._latest_stamp_ns = max(self._latest_stamp_ns, stamp)
         try:
             drive = validate_command(msg, self.band)
         except ValueError as exc:
+            drive = None
             self.counters["rejected"] += 1
             self.last_rejection = str(exc)
             self._warn(f"DriveCommand rejected, keeping the previous drive: {exc}")
             self._publish_diagnostics(force=True)
-            return
-        self.counters["commands"] += 1
-        with self._lock:
-            if self.mode == "stepping":
+        else:
+            self.counters["commands"] += 1
+        with self._sync:
+            if self.mode != "stepping":
+                if drive is not None:
+                    self._apply_drive(drive)
+                    self._last_command_ns = self.get_clock().now().nanoseconds
+                return
+            if drive is not None:
                 self._pending.append((stamp, drive))
-            else:
-                self._apply_drive(drive)
-                self._last_command_ns = self.get_clock().now().nanoseconds
+            # a rejected command still answers the lockstep for its time; pending and stamp change together
+            self._latest_stamp_ns = max(self._latest_stamp_ns, stamp)
+            self._sync.notify_all()
 
     def _apply_drive(self, drive):
         self.sim.set_drive(drive)
@@ -275,8 +280,12 @@ class MotorModelNode(Node):
         self.get_logger().warn(f"no DriveCommand for {self.command_timeout:.3g} s: drive off")
         self._publish_diagnostics(force=True)
 
-    def run_stepping(self, executor):
-        """Stepping mode: own the clock, advance in publish periods, lockstep on DriveCommand stamps."""
+    def run_stepping(self):
+        """Stepping mode: own the clock, advance in publish periods, lockstep on DriveCommand stamps.
+
+        An executor spins in another thread (see :func:`main`); this loop only publishes, waits for the
+        command stamped at the present time (when ``step_sync``) and integrates.
+        """
         p = self.get_parameter
         duration = p("duration").value
         sync = p("step_sync").value
@@ -290,22 +299,19 @@ class MotorModelNode(Node):
                 self._publish(t)
             if duration and t * 1e-9 >= duration - 1e-12:
                 break
-            deadline = time.monotonic() + sync_timeout
-            republish = time.monotonic() + 0.5
-            while True:
-                executor.spin_once(timeout_sec=0.0 if not sync else 0.01)
-                if not sync or self._latest_stamp_ns >= t:
-                    break
-                if time.monotonic() > republish:  # a peer may have joined late and missed them
-                    self.pub_clock.publish(Clock(clock=self._time_msg(t)))
-                    with self._lock:
-                        self._publish(t)
-                    republish = time.monotonic() + 0.5
-                if time.monotonic() > deadline:
-                    self.counters["sync_timeouts"] += 1
-                    self._warn(f"no DriveCommand stamped at t = {t * 1e-9:.3f} s within {sync_timeout:.3g} s: "
-                               "continuing with the last one")
-                    break
+            if sync:
+                deadline = time.monotonic() + sync_timeout
+                with self._sync:
+                    while self._latest_stamp_ns < t and rclpy.ok():
+                        left = deadline - time.monotonic()
+                        if left <= 0:
+                            self.counters["sync_timeouts"] += 1
+                            self._warn(f"no DriveCommand stamped at t = {t * 1e-9:.3f} s within {sync_timeout:.3g}"
+                                       " s: continuing with the last one")
+                            break
+                        if not self._sync.wait(min(left, 0.5)):  # a late peer may have missed the outputs
+                            self.pub_clock.publish(Clock(clock=self._time_msg(t)))
+                            self._publish(t)
             with self._lock:
                 due = [c for c in self._pending if c[0] <= t]
                 self._pending = [c for c in self._pending if c[0] > t]
@@ -447,7 +453,10 @@ def main(argv=None):
     executor.add_node(node)
     try:
         if node.mode == "stepping":
-            node.run_stepping(executor)
+            spinner = threading.Thread(target=executor.spin, daemon=True)
+            spinner.start()
+            node.run_stepping()
+            executor.shutdown()
         else:
             executor.spin()
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
