@@ -9,11 +9,14 @@ State and equations (SI, kelvin):
 
   whose fixed point is the harmonic balance (5.17); its decay rate Im λ / 2ω is the modal time constant of
   the complex eigenvalues (milliseconds). The contact force comes from the operating-point map as
-  F± = k± a± in the wave basis a± = (Z_c ± iZ_s)/2 and is integrated exactly over a step with the
-  coefficients frozen (2x2 matrix exponential), so the stiff contact coupling is stable at any step.
+  F± = k± a± in the wave basis a± = (Z_c ± iZ_s)/2.
 * Rotor: J dΩ/dt = τ_int(A, ρ, Ω) - τ_load(Ω, θ) (2.40) with the rotor's and the load's inertia, the
-  interface torque from the map; implicit (linearised) Euler, since dτ_int/dΩ makes it stiff. The rotor's
-  modal states and height are slaved (they settle in microseconds). dθ/dt = Ω.
+  interface torque from the map, integrated together with the envelope (the coupling is stiff: dτ_int/dΩ
+  gives a sub-millisecond mechanical time constant, and the contact force depends on the speed ratio).
+  The rotor's modal states and height are slaved (they settle in microseconds). dθ/dt = Ω.
+* Integration: y = (Z, Ω, θ) takes exponential Rosenbrock-Euler steps with the Jacobian of the whole
+  right-hand side (a 7x7 matrix exponential), exact for the linear part and stable for the stiff coupling
+  at any step; see :func:`_advance`.
 * Unpowered (no wave), the rotor is held by static friction up to μ f_preload r (times the faces) — a
   defining feature of these motors — and slides with that torque beyond it (Karnopp stick-slip).
 * Temperatures: the three-node network of :mod:`.thermal`, heated by the loss breakdown; the stator
@@ -86,8 +89,21 @@ def _bilinear(table, g_v, g_t, v, t):
 
 
 @jit
-def _expm(a):
-    """Matrix exponential of a small real matrix: scaling and squaring with a 14-term Taylor series."""
+def _matmul(a, b, out):
+    """out = a @ b for small square matrices (explicit loops: no BLAS call, no allocation)."""
+    n = a.shape[0]
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for k in range(n):
+                acc += a[i, k] * b[k, j]
+            out[i, j] = acc
+
+
+@jit
+def _expm(a, out, work):
+    """out = exp(a) for a small real matrix: scaling to norm <= 1/4, degree-10 Taylor polynomial in Horner
+    form (truncation < 1e-14), squaring back. ``work`` is a scratch array of a's shape."""
     n = a.shape[0]
     norm = 0.0
     for i in range(n):
@@ -95,16 +111,19 @@ def _expm(a):
         for j in range(n):
             row += abs(a[i, j])
         norm = max(norm, row)
-    squarings = max(0, int(np.ceil(np.log2(norm))) + 2) if norm > 0.25 else 0
-    x = a / 2.0**squarings
-    result = np.eye(n)
-    term = np.eye(n)
-    for k in range(1, 15):
-        term = term @ x / k
-        result = result + term
+    squarings = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
+    scale = 1.0 / 2.0**squarings
+    for i in range(n):  # Horner: I + X (I + X/2 (I + ... (I + X/10)))
+        for j in range(n):
+            out[i, j] = a[i, j] * scale / 10.0 + (1.0 if i == j else 0.0)
+    for k in range(9, 0, -1):
+        _matmul(a, out, work)
+        for i in range(n):
+            for j in range(n):
+                out[i, j] = work[i, j] * scale / k + (1.0 if i == j else 0.0)
     for _ in range(squarings):
-        result = result @ result
-    return result
+        _matmul(out, out, work)
+        out[:, :] = work
 
 
 @jit
@@ -117,19 +136,27 @@ def _real(c, out, r, k):
 
 
 @jit
-def _wave_jacobian(a_major, a_minor, k_major, k_minor, grads, rho, s, crest_sign, jac):
-    """Jacobian (4x4 real) of (F_major, F_minor) = (k_M a_M, k_m a_m) w.r.t. (a_M, a_m).
+def _wave_jacobian(a_major, a_minor, k_major, k_minor, grads, rho, s, crest, sign, jac):
+    """Jacobian (5x5 real) of (F_M, F_m, τ) w.r.t. (a_M, a_m, Ω) in the map's forward-dominant frame.
 
-    k depends on u = ln|a_M|, ρ = |a_m|/|a_M| and s ∝ 1/|a_M|; grads are the map's (d/du, d/dρ, d/ds) of
-    (k_M re, k_M im, k_m re, k_m im) as rows 0..2, columns 0..3.
+    F_M = k_M a_M and F_m = k_m a_m; k and the map torque τ depend on u = ln|a_M|, ρ = |a_m|/|a_M| and
+    s = -sign Ω / (crest_factor ω |a_M|) = -sign Ω / crest. ``grads`` holds d/du, d/dρ, d/ds (rows) of
+    (k_M re, k_M im, k_m re, k_m im, τ) (columns).
     """
     big = abs(a_major)
     small = abs(a_minor)
-    for i in range(4):
-        for j in range(4):
+    for i in range(5):
+        for j in range(5):
             jac[i, j] = 0.0
     _real(k_major, jac, 0, 0)
     _real(k_minor, jac, 2, 2)
+    ds_dspeed = -sign / crest
+    for wave in range(2):
+        a = a_major if wave == 0 else a_minor
+        v = a * (grads[2, 2 * wave] + 1j * grads[2, 2 * wave + 1]) * ds_dspeed
+        jac[2 * wave, 4] = v.real
+        jac[2 * wave + 1, 4] = v.imag
+    jac[4, 4] = grads[2, 4] * ds_dspeed
     if big == 0.0:
         return
     # derivative rows of the scalar coordinates w.r.t. (Re a_M, Im a_M, Re a_m, Im a_m); unit vectors first,
@@ -150,15 +177,17 @@ def _wave_jacobian(a_major, a_minor, k_major, k_minor, grads, rho, s, crest_sign
             v = a * (dk_du * du[col] + dk_drho * drho[col] + dk_ds * ds[col])
             jac[2 * wave, col] += v.real
             jac[2 * wave + 1, col] += v.imag
+    for col in range(4):
+        jac[4, col] = grads[0, 4] * du[col] + grads[1, 4] * drho[col] + grads[2, 4] * ds[col]
 
 
 @jit
 def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, jac, channels):
     """Map lookup for the present wave and speed.
 
-    Fills ``out`` and, when ``jac`` has shape (4, 4), the real Jacobian of the stator's modal contact force
-    F = (F_c, F_s) with respect to Z = (Z_c, Z_s). Returns (k₊, k₋, τ, dτ/dΩ) in the user frame, with
-    F± = k± a± and a± = (Z_c ± iZ_s)/2.
+    Fills ``out`` and, when ``jac`` has shape (5, 5), the real Jacobian of the stator's modal contact force
+    F = (F_c, F_s) and the interface torque τ (rows) with respect to Z = (Z_c, Z_s) and Ω (columns).
+    Returns (k₊, k₋, τ, dτ/dΩ) in the user frame, with F± = k± a± and a± = (Z_c ± iZ_s)/2.
     """
     n_out = opmap.N_OUT
     res = np.empty(n_out)
@@ -193,40 +222,45 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
         d_torque = weight * d_torque - (1.0 - weight) * fric / smooth / np.cosh(speed / smooth) ** 2
     if channels.size == 1:  # torque only (speed iterations)
         return 0j, 0j, torque, d_torque
-    if jac.shape[0] == 4:
-        # map grads for (k_M, k_m), then the Jacobian in the wave basis, then in Z = T a
-        kg = np.empty((3, 4))
-        for r in range(3):
-            kg[r, 0] = grads[r, opmap.K_PLUS_RE]
-            kg[r, 1] = grads[r, opmap.K_PLUS_IM]
-            kg[r, 2] = grads[r, opmap.K_MINUS_RE]
-            kg[r, 3] = grads[r, opmap.K_MINUS_IM]
-            if major < a_min:
-                kg[r, 0] = kg[r, 1] = kg[r, 2] = kg[r, 3] = 0.0
+    if jac.shape[0] == 5:
+        # map grads for (k_M, k_m, τ), the Jacobian in the wave basis, then in Z = T a
+        kg = np.zeros((3, 5))
+        if major >= a_min:  # below the map the coefficients are frozen at its edge
+            for r in range(3):
+                kg[r, 0] = grads[r, opmap.K_PLUS_RE]
+                kg[r, 1] = grads[r, opmap.K_PLUS_IM]
+                kg[r, 2] = grads[r, opmap.K_MINUS_RE]
+                kg[r, 3] = grads[r, opmap.K_MINUS_IM]
+                kg[r, 4] = grads[r, opmap.TORQUE]
         a_m = plus if forward else minus
         a_n = minus if forward else plus
-        jw = np.empty((4, 4))
-        _wave_jacobian(a_m, a_n, k_major, k_minor, kg, rho, s, sign, jw)
-        # reorder (major, minor) → (plus, minus)
-        ja = np.empty((4, 4))
-        order = np.array([0, 1, 2, 3]) if forward else np.array([2, 3, 0, 1])
-        for i in range(4):
-            for j in range(4):
+        jw = np.empty((5, 5))
+        _wave_jacobian(a_m, a_n, k_major, k_minor, kg, rho, s, crest, sign, jw)
+        # reorder (major, minor) → (plus, minus); Ω stays last
+        ja = np.empty((5, 5))
+        order = np.array([0, 1, 2, 3, 4]) if forward else np.array([2, 3, 0, 1, 4])
+        for i in range(5):
+            for j in range(5):
                 ja[order[i], order[j]] = jw[i, j]
-        t = np.zeros((4, 4))  # Z = T a: Z_c = a+ + a-, Z_s = -i a+ + i a-
+        t = np.zeros((5, 5))  # Z = T a: Z_c = a+ + a-, Z_s = -i a+ + i a-
         _real(1.0 + 0j, t, 0, 0)
         _real(1.0 + 0j, t, 0, 2)
         _real(-1j, t, 2, 0)
         _real(1j, t, 2, 2)
-        ti = np.zeros((4, 4))  # a = T⁻¹ Z: a± = (Z_c ± i Z_s)/2
+        t[4, 4] = 1.0
+        ti = np.zeros((5, 5))  # a = T⁻¹ Z: a± = (Z_c ± i Z_s)/2
         _real(0.5 + 0j, ti, 0, 0)
         _real(0.5j, ti, 0, 2)
         _real(0.5 + 0j, ti, 2, 0)
         _real(-0.5j, ti, 2, 2)
+        ti[4, 4] = 1.0
         jz = t @ ja @ ti
-        for i in range(4):
-            for j in range(4):
+        for i in range(5):
+            for j in range(5):
                 jac[i, j] = jz[i, j]
+        for j in range(4):  # torque row to the user frame
+            jac[4, j] *= sign
+        jac[4, 4] = d_torque
     out[O_TORQUE] = torque
     out[O_K_RE] = k_major.real
     out[O_K_IM] = k_major.imag
@@ -265,10 +299,11 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
              crest_factor, a_min, fric, inertia, load, out):
     """Integrate ``n_steps`` steps of ``dt`` [s] with constant drive and temperatures (see module docstring).
 
-    The envelope takes exponential Rosenbrock-Euler steps, y' = y + h φ₁(h J) G(y) with the Jacobian J of
-    its right-hand side G (exact for the linear part, stable for the stiff contact coupling), halving h while
-    the wave would change by more than MAX_CHANGE in one step; the speed takes an implicit Euler step of the
-    same h against the map's torque (:func:`_implicit_speed`).
+    With a wave, envelope, speed and angle y = (Z, Ω, θ) take exponential Rosenbrock-Euler steps together,
+    y' = y + h φ₁(h J) G(y), with the Jacobian J of the right-hand side G (exact for the linear part, stable
+    for the stiff contact coupling and the sub-millisecond mechanical time constant J/|dτ/dΩ|), halving h
+    while the wave or the speed ratio would change by more than MAX_CHANGE in one step. Without one, the
+    envelope decays alone and the shaft is held or slides by plain friction (:func:`_implicit_speed`).
     load = (constant, viscous, stiffness, spring_zero, external); out receives the last step's map outputs.
     """
     omega = 2.0 * np.pi * freq
@@ -281,8 +316,10 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         q[0] = theta[0, 0] * v_a + theta[0, 1] * v_b
         q[1] = theta[1, 0] * v_a + theta[1, 1] * v_b
     c = -1j / (2.0 * omega)
-    jf = np.empty((4, 4))
-    big = np.zeros((5, 5))
+    jf = np.empty((5, 5))
+    big = np.zeros((7, 7))
+    e = np.empty((7, 7))
+    work = np.empty((7, 7))
     no_jac = np.empty((0, 0))
     detune = np.zeros((4, 4))
     _real(omega * omega - lam[0], detune, 0, 0)
@@ -299,46 +336,62 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         zc = state[ZC_RE] + 1j * state[ZC_IM]
         zs = state[ZS_RE] + 1j * state[ZS_IM]
         speed = state[SPEED]
+        angle = state[ANGLE]
         k_plus, k_minus, torque, d_torque = _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric,
                                                      out, jf, _WAVE_CHANNELS)
-        # G(Z) = c (Q + F(Z) + (ω² - Λ) Z), F(Z) = K Z with K = [[p, r], [-r, p]] (wave basis → c, s)
+        wave = out[O_AMP] >= NO_WAVE * a_top
+        t_load = load[0] + load[1] * speed + load[2] * (angle - load[3]) + load[4]
+        # G_Z = c (Q + F(Z) + (ω² - Λ) Z), F(Z) = K Z with K = [[p, r], [-r, p]] (wave basis → c, s)
         p = 0.5 * (k_plus + k_minus)
         r = 0.5j * (k_plus - k_minus)
         g_c = c * (q[0] + p * zc + r * zs + (omega * omega - lam[0]) * zc)
         g_s_ = c * (q[1] - r * zc + p * zs + (omega * omega - lam[1]) * zs)
-        # J_G = R(c) (J_F + diag(R(ω² - λ_c), R(ω² - λ_s)))
-        jg = rc @ (jf + detune)
+        # J_ZZ = R(c) (J_F + diag(R(ω² - λ_c), R(ω² - λ_s))), J_ZΩ = R(c) dF/dΩ
+        jg = rc @ (jf[:4, :4] + detune)
+        js = rc @ np.ascontiguousarray(jf[:4, 4])
+        for i in range(7):
+            for j in range(7):
+                big[i, j] = 0.0
         for i in range(4):
             for j in range(4):
                 big[i, j] = h * jg[i, j]
-        big[0, 4] = h * g_c.real
-        big[1, 4] = h * g_c.imag
-        big[2, 4] = h * g_s_.real
-        big[3, 4] = h * g_s_.imag
-        e = _expm(big)
-        z_new[0] = zc + (e[0, 4] + 1j * e[1, 4])
-        z_new[1] = zs + (e[2, 4] + 1j * e[3, 4])
-        # error control: the contact coefficients are linearised over the step, so keep the relative change of
-        # the wave and the change of the speed ratio small (start-up from rest, drive steps); halve the step
-        # until they are
+        big[0, 6] = h * g_c.real
+        big[1, 6] = h * g_c.imag
+        big[2, 6] = h * g_s_.real
+        big[3, 6] = h * g_s_.imag
+        if wave:  # J dΩ/dt = τ_int(Z, Ω) - τ_load(Ω, θ), dθ/dt = Ω
+            for i in range(4):
+                big[i, 4] = h * js[i]
+                big[4, i] = h * jf[4, i] / inertia
+            big[4, 4] = h * (d_torque - load[1]) / inertia
+            big[4, 5] = -h * load[2] / inertia
+            big[4, 6] = h * (torque - t_load) / inertia
+            big[5, 4] = h
+            big[5, 6] = h * speed
+        _expm(big, e, work)
+        z_new[0] = zc + (e[0, 6] + 1j * e[1, 6])
+        z_new[1] = zs + (e[2, 6] + 1j * e[3, 6])
+        # error control: the coefficients are linearised over the step, so keep the relative change of the
+        # wave and the change of the speed ratio small (start-up from rest, drive steps); halve the step until
+        # they are
         size = max(np.sqrt(abs(zc) ** 2 + abs(zs) ** 2), a_min)
         change = np.sqrt(abs(z_new[0] - zc) ** 2 + abs(z_new[1] - zs) ** 2)
         splittable = h > dt / MAX_SPLIT
         if change > MAX_CHANGE * size and splittable:
             h *= 0.5
             continue
-        angle = state[ANGLE]
-        t_load = load[0] + load[1] * speed + load[2] * (angle - load[3]) + load[4]
-        wave = out[O_AMP] >= NO_WAVE * a_top
         locked = not wave and (state[LOCKED] > 0.5 or abs(speed) < 1e-9) and abs(t_load) <= fric
-        new_speed = 0.0
-        if not locked:
-            new_speed = _implicit_speed(speed, angle, h, inertia, load, fric, wave, maps, freq, temp_r, z_new[0],
-                                        z_new[1], crest_factor, a_min, out, no_jac)
-            crest = 2.0 * np.pi * freq * crest_factor * max(size, a_min)
-            if abs(new_speed - speed) > MAX_CHANGE * crest and splittable:
-                h *= 0.5
-                continue
+        new_speed, new_angle = 0.0, angle
+        if wave:
+            new_speed, new_angle = speed + e[4, 6], angle + e[5, 6]
+        elif not locked:
+            new_speed = _implicit_speed(speed, angle, h, inertia, load, fric, maps, freq, temp_r, z_new[0], z_new[1],
+                                        crest_factor, a_min, out, no_jac)
+            new_angle = angle + 0.5 * h * (speed + new_speed)
+        crest = 2.0 * np.pi * freq * crest_factor * max(size, a_min)
+        if abs(new_speed - speed) > MAX_CHANGE * crest and splittable:
+            h *= 0.5
+            continue
         if abs(z_new[0]) + abs(z_new[1]) < 1e-12 * a_top:  # the wave has died out: no denormals
             z_new[0] = z_new[1] = 0.0
         state[ZC_RE], state[ZC_IM] = z_new[0].real, z_new[0].imag
@@ -353,8 +406,8 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         else:
             state[LOCKED] = 0.0
             state[SPEED] = new_speed
-            state[ANGLE] = angle + 0.5 * h * (speed + new_speed)
-            out[O_LOAD] = load[0] + load[1] * new_speed + load[2] * (state[ANGLE] - load[3]) + load[4]
+            state[ANGLE] = new_angle
+            out[O_LOAD] = load[0] + load[1] * new_speed + load[2] * (new_angle - load[3]) + load[4]
         h = min(2.0 * h, dt)
     # every output channel (losses, rotor response, fractions) for the final state
     torque_out, load_out = out[O_TORQUE], out[O_LOAD]
@@ -366,13 +419,11 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
 
 
 @jit
-def _implicit_speed(speed, angle, dt, inertia, load, fric, wave, maps, freq, temp_r, zc, zs, crest_factor, a_min,
-                    out, no_jac):
-    """Backward Euler for J dΩ/dt = τ_int(Ω) - τ_load(Ω, θ): the root of the monotone
-    g(x) = J (x - Ω)/dt - τ_int(x) + τ_load(x), by Newton's method safeguarded by bisection.
-
-    The mechanical time constant J/|dτ_int/dΩ| is sub-millisecond, so the speed is solved implicitly
-    against the map's whole torque-speed relation, not a linearisation of it.
+def _implicit_speed(speed, angle, dt, inertia, load, fric, maps, freq, temp_r, zc, zs, crest_factor, a_min, out,
+                    no_jac):
+    """Backward Euler for J dΩ/dt = τ_int(Ω) - τ_load(Ω, θ) without a wave (τ_int: sliding friction, smoothed
+    over 1 mrad/s): the root of the monotone g(x) = J (x - Ω)/dt - τ_int(x) + τ_load(x), by Newton's method
+    safeguarded by bisection.
     """
     # τ_load at the end of the step, with θ advanced by the trapezoid: linear in x
     rest = load[0] + load[2] * (angle + 0.5 * dt * speed - load[3]) + load[4]
@@ -399,7 +450,7 @@ def _implicit_speed(speed, angle, dt, inertia, load, fric, wave, maps, freq, tem
         if hi - lo <= 1e-12 * (1.0 + abs(x)):
             break
         x = nxt
-    if not wave and speed != 0.0 and x * speed < 0.0:
+    if speed != 0.0 and x * speed < 0.0:
         x = 0.0  # sliding friction stops the shaft; it does not reverse it
     return x
 
@@ -418,8 +469,6 @@ class MotorSimulator:
     forced_air : bool
     air_temperature : float, optional
         Cooling-air temperature [K] (default: ambient).
-    polymer_offset : float
-        Rotor-node temperature → polymer temperature offset [K] (0: the rotor node is the polymer).
     """
 
     def __init__(self, opmap_, thermal, dt=1e-3, ambient=295.15, forced_air=False, air_temperature=None):

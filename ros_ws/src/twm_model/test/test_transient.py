@@ -1,0 +1,162 @@
+"""The motor in time (physics/transient.py) on the USR60's operating-point map (built by ``make maps``)."""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from twm_model.physics import opmap, thermal, transient
+from twm_model.physics.drive import Drive
+from twm_model.physics.presets import load_preset
+from twm_model.physics.transient import MotorSimulator
+
+
+@pytest.fixture(scope="module")
+def usr60():
+    return opmap.load_or_build("usr60", "nom")
+
+
+def _simulator(m, dt=1e-3, **kwargs):
+    return MotorSimulator(m, thermal.load_parameters(load_preset("usr60")), dt=dt, **kwargs)
+
+
+def _drive(m, voltage=150.0, offset=400.0):
+    """Symmetric drive ``offset`` [Hz] above the lowest stable frequency (the speed peak), 150 V."""
+    return Drive.symmetric(voltage, m.constants["lowest_stable_hz"] + offset)
+
+
+def _force_and_torque(sim, x, temperature):
+    """(F_c, F_s) as a real 4-vector and the interface torque τ at x = (Re Z_c, Im Z_c, Re Z_s, Im Z_s, Ω)."""
+    zc, zs, speed = x[0] + 1j * x[1], x[2] + 1j * x[3], x[4]
+    k_plus, k_minus, torque, _ = transient._contact(sim._maps, sim.frequency, temperature, zc, zs, speed, sim._crest,
+                                                    sim._a_min, sim._fric, np.zeros(transient.N_OUT),
+                                                    np.empty((0, 0)), transient._WAVE_CHANNELS)
+    fp, fm = k_plus * 0.5 * (zc + 1j * zs), k_minus * 0.5 * (zc - 1j * zs)  # F± = k± a±
+    fc, fs = fp + fm, -1j * (fp - fm)  # Z_c = a+ + a-, Z_s = -i a+ + i a-
+    return np.array([fc.real, fc.imag, fs.real, fs.imag, torque])
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.37])
+def test_contact_jacobian_matches_finite_differences(usr60, rho):
+    """The (F, τ) Jacobian w.r.t. (Z, Ω) the integrator linearises with, against central differences (at a
+    point off every grid node of the map's piecewise-linear axes)."""
+    sim = _simulator(usr60)
+    sim.set_drive(_drive(usr60))
+    temperature = 308.0
+    a = 0.53 * usr60.amplitude[-1] * np.exp(0.4j)
+    plus, minus = a, rho * a * np.exp(1.1j)  # forward-dominant wave with a standing part
+    crest = 2 * np.pi * sim.frequency * sim._crest * abs(a)
+    x0 = np.array([(plus + minus).real, (plus + minus).imag, (-1j * (plus - minus)).real,
+                   (-1j * (plus - minus)).imag, -0.73 * crest])  # motoring: the forward wave turns it to -θ
+    jac = np.empty((5, 5))
+    transient._contact(sim._maps, sim.frequency, temperature, x0[0] + 1j * x0[1], x0[2] + 1j * x0[3], x0[4],
+                       sim._crest, sim._a_min, sim._fric, np.zeros(transient.N_OUT), jac, transient._WAVE_CHANNELS)
+    steps = np.array([1e-6 * abs(a)] * 4 + [1e-6 * crest])
+    fd = np.empty((5, 5))
+    for j in range(5):
+        dx = np.zeros(5)
+        dx[j] = steps[j]
+        fd[:, j] = (_force_and_torque(sim, x0 + dx, temperature)
+                    - _force_and_torque(sim, x0 - dx, temperature)) / (2 * steps[j])
+    scale = np.abs(fd).max(axis=1, keepdims=True)  # per row: the force rows and the torque row
+    assert np.all(np.abs(jac - fd) <= 1e-4 * scale)
+
+
+def _start_up(m, dt, duration=0.03, load=0.2):
+    """Speeds [rad/s] every millisecond of a start-up from rest at 150 V under a constant load [N m]."""
+    sim = _simulator(m, dt=dt)
+    sim.set_load(transient.Load(constant=load))
+    sim.set_drive(_drive(m))
+    speeds = []
+    for _ in range(int(round(duration / 1e-3))):
+        sim.step(int(round(1e-3 / dt)))
+        speeds.append(sim.state[transient.SPEED])
+    return np.array(speeds), sim
+
+
+def test_start_up_converges_with_the_step_size(usr60):
+    """Start-up from rest (the wave builds up and rings at the detuning for a few ms) at several steps, against
+    a 7.8 µs reference: second-order convergence, and at the node's default 1 ms step the ringing within
+    10 % and the settled speed within 0.01 %."""
+    ref, _ = _start_up(usr60, 7.8125e-6)
+    scale = abs(ref[-1])
+    assert scale > 1.0  # it runs [rad/s]
+    err = {dt: np.abs(_start_up(usr60, dt)[0] - ref) / scale for dt in (31.25e-6, 62.5e-6, 1e-3)}
+    assert err[62.5e-6].max() < 5e-3
+    assert err[31.25e-6].max() < 0.35 * err[62.5e-6].max()
+    assert err[1e-3].max() < 0.1
+    assert err[1e-3][20:].max() < 1e-4  # settled after 20 ms
+
+
+def test_steady_state_power_balance(usr60):
+    """Settled under load: electrical input = every loss + shaft output (the map's loss channels and the
+    electrical side are computed independently)."""
+    speeds, sim = _start_up(usr60, 1e-3, duration=0.3, load=0.3)
+    assert abs(speeds[-1] - speeds[-20]) < 1e-3 * abs(speeds[-1])  # settled
+    p_in = sim.electrical()["input_power"]
+    p_out = sim.state[transient.SPEED] * sim.out[transient.O_LOAD]
+    assert p_out > 0.1 * p_in  # a real operating point, not a stalled one
+    assert abs(p_in - sim.losses().total - p_out) <= 0.03 * p_in
+
+
+def test_resonance_falls_as_the_stator_heats(usr60):
+    sim = _simulator(usr60)
+    sim.set_drive(_drive(usr60))
+    cold = sim.linear()[0].real
+    sim.thermal.temperatures[0] = 333.15
+    hot = sim.linear()[0].real
+    assert np.all(hot < cold)
+
+
+def test_unpowered_shaft_holds_below_the_friction_torque_and_slides_above(usr60):
+    fric = usr60.constants["friction_torque"]
+    sim = _simulator(usr60)
+    sim.set_load(transient.Load(constant=0.95 * fric))
+    sim.step(200)
+    assert sim.state[transient.SPEED] == 0.0
+    sim.set_load(transient.Load(constant=1.2 * fric))
+    sim.step(10)
+    expected = -(1.2 - 1.0) * fric / sim.inertia * 10e-3  # J dΩ/dt = τ_friction - τ_load
+    assert sim.state[transient.SPEED] == pytest.approx(expected, rel=0.02)
+
+
+def test_without_contact_the_wave_builds_up_and_decays_with_the_modal_time_constant(usr60):
+    """With the contact force removed (a map of zeros) the envelope equation is linear: the wave settles at
+    the harmonic balance Z* = (Λ - ω²)⁻¹ Θ̃ V (5.17) and, switched off, decays as exp(-t Im λ / 2ω)."""
+    free = dataclasses.replace(usr60, fine=np.zeros_like(usr60.fine), coarse=np.zeros_like(usr60.coarse))
+    sim = _simulator(free, dt=1e-3)
+    sim.set_load(transient.Load(inertia=1e3))  # the shaft does not matter here
+    drive = _drive(free)
+    sim.set_drive(drive)
+    lam, theta = sim.linear()[:2]
+    omega = 2 * np.pi * drive.frequency
+    tau = 2 * omega / lam.imag.max()  # [s]
+    assert 1e-3 < tau.item() < 0.1  # milliseconds
+    sim.step(int(round(20 * tau / sim.dt)))
+    settled = np.linalg.solve(np.diag(lam) - omega**2 * np.eye(2), theta @ drive.phasors())
+    np.testing.assert_allclose(sim.stator_modal, settled, rtol=1e-6)
+    sim.set_drive(None)
+    lam_off = sim.linear()[0]  # Λ at zero drive level
+    amplitude = []
+    for _ in range(20):
+        sim.step(1)
+        amplitude.append(np.abs(sim.stator_modal))
+    expected = np.abs(settled)[None, :] * np.exp(-np.arange(1, 21)[:, None] * sim.dt * lam_off.imag / (2 * omega))
+    np.testing.assert_allclose(amplitude, expected, rtol=1e-6)
+
+
+def test_switched_off_under_contact_the_shaft_stops_within_milliseconds_without_reversing(usr60):
+    """Off, the rotor's friction quenches the wave (Coulomb damping: a finite-time, not exponential, decay) and
+    the shaft stops; it is then held."""
+    sim = _simulator(usr60, dt=1e-4)
+    sim.set_drive(_drive(usr60))
+    sim.step(1000)
+    assert sim.state[transient.SPEED] > 1.0
+    sim.set_drive(None)
+    speeds = []
+    for _ in range(100):
+        sim.step(1)
+        speeds.append(sim.state[transient.SPEED])
+    assert min(speeds) >= -1e-6  # [rad/s]: numerically zero
+    assert speeds[-1] == 0.0 and np.abs(sim.stator_modal).max() == 0.0  # stopped and quiet within 10 ms
+    assert sim.state[transient.LOCKED] == 1.0
