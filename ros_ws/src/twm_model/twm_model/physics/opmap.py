@@ -39,7 +39,7 @@ from .nonideal_wave import WaveGrid
 from .presets import load_preset, preset_mapping
 
 #: Bump when the map's content or meaning changes, to invalidate cached maps.
-MAP_VERSION = 2
+MAP_VERSION = 3
 
 # Output channels of the map.
 (K_PLUS_RE, K_PLUS_IM, K_MINUS_RE, K_MINUS_IM, TORQUE, R_PLUS_RE, R_PLUS_IM, R_MINUS_RE, R_MINUS_IM, HEIGHT,
@@ -81,15 +81,15 @@ class MapSpec:
     """
 
     frequency_points: int = 10
-    temperature: tuple = (293.15, 313.15, 333.15, 353.15, 373.15)
+    temperature: tuple = (293.15, 303.15, 313.15, 323.15, 333.15, 343.15, 353.15, 363.15, 373.15)
     amplitude_points: int = 24
     amplitude_span: float = 300.0
     speed_ratio: tuple = (-1.0, -0.3, 0.0, 0.25, 0.45, 0.6, 0.7, 0.78, 0.85, 0.9, 0.94, 0.97, 1.0, 1.03, 1.06, 1.1,
                           1.15, 1.2, 1.27, 1.35, 1.5, 1.75, 2.2, 3.0)
-    coarse_frequency_points: int = 2
-    coarse_temperature: tuple = (303.15, 353.15)
-    coarse_amplitude_points: int = 10
-    rho: tuple = (0.0, 0.2, 0.45, 0.7, 1.0)
+    coarse_frequency_points: int = 4
+    coarse_temperature: tuple = (298.15, 323.15, 348.15)
+    coarse_amplitude_points: int = 12
+    rho: tuple = (0.0, 0.15, 0.3, 0.45, 0.6, 0.8, 1.0)
     coarse_speed_ratio: tuple = (-1.0, 0.0, 0.3, 0.5, 0.65, 0.8, 0.9, 0.97, 1.03, 1.1, 1.2, 1.35, 1.6, 2.2, 3.0)
     voltage: tuple = (50.0, 100.0, 150.0, 175.0, 200.0, 250.0)
     wave: WaveGrid = field(default_factory=lambda: WaveGrid((1,), 24, 250))
@@ -155,6 +155,10 @@ class OperatingMap:
     c_sensor: np.ndarray
     lam_r: np.ndarray
     constants: dict
+
+    def crest_speed(self, amplitude, frequency):
+        """|Ω_c| of a dominant wave of modal amplitude ``amplitude`` [m kg^½] at ``frequency`` [Hz] [rad/s]."""
+        return 2.0 * np.pi * frequency * self.constants["crest_factor"] * amplitude
 
     def kernel_arrays(self):
         """The arrays :func:`lookup_kernel` takes, contiguous, with ln A axes."""
