@@ -11,18 +11,27 @@ VENV_ENV := env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE -u LD_LIBRARY_PATH -u PYTHONPA
 # Extra pytest arguments, e.g. make test PYTEST_ARGS='-k smoke -x'
 PYTEST_ARGS ?=
 
-.PHONY: help setup test lint pytest demo lock clean
+.PHONY: help setup maps test lint pytest demo lock clean
+
+# Operating-point maps the tests and the demo run on: built once per checkout (minutes), cached by content
+# where both look for them, rebuilt only when a preset or the map code changes.
+MAP_CACHE := $${TWM_MAP_CACHE:-$(CURDIR)/.cache/maps}
+MAPS ?= usr60:nom usr60:0.115
 
 help:
 	@echo "make demo    set up if needed, then the main job: run the default scenario headless, record, convert, summarise"
 	@echo "make test    set up if needed, then ruff and the whole pytest suite"
 	@echo "make setup   create .venv and install everything, pinned (idempotent, fast when up to date)"
+	@echo "make maps    build the operating-point maps of the USR60 (nom and 0.115 in rotors) if not cached"
 	@echo "make lint    ruff only"
 	@echo "make lock    re-resolve requirements/requirements.in into requirements/requirements.lock"
 	@echo "make clean   remove .venv (and with it the twm_msgs build)"
 
 setup:
 	@bash scripts/setup.sh
+
+maps: setup
+	$(VENV_ENV) TWM_MAP_CACHE="$(MAP_CACHE)" $(VENV)/bin/twm maps build $(MAPS)
 
 lint: setup
 	$(VENV_ENV) $(VENV)/bin/ruff check .
@@ -32,11 +41,11 @@ pytest: setup
 
 test: setup
 	$(VENV_ENV) $(VENV)/bin/ruff check .
+	$(MAKE) --no-print-directory maps
 	$(VENV_ENV) TWM_FORBID_SKIPS=1 $(PY) -m pytest $(PYTEST_ARGS)
 
-# Operating-point maps are cached where the tests cache them (built once per checkout, reused by both).
-demo: setup
-	$(VENV_ENV) TWM_MAP_CACHE="$${TWM_MAP_CACHE:-$(CURDIR)/.cache/maps}" $(VENV)/bin/twm demo
+demo: maps
+	$(VENV_ENV) TWM_MAP_CACHE="$(MAP_CACHE)" $(VENV)/bin/twm demo
 
 lock:
 	bash scripts/lock.sh
