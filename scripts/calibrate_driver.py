@@ -60,7 +60,7 @@ class Rig:
         """Keep the present command for ``seconds``; mean (speed, sensor amp, sensor phase) of the last part."""
         end = self.t + seconds if self.t >= 0 else seconds
         vals = []
-        deadline = time.monotonic() + 600
+        deadline = time.monotonic() + (600 if self.t >= 0 else 3600)  # the first hold may wait for a map build
         while self.t < end - 1e-9:
             rclpy.spin_once(self.node, timeout_sec=0.05)
             if self.proc.poll() is not None or time.monotonic() > deadline:
@@ -79,7 +79,11 @@ class Rig:
 
     def close(self):
         self.proc.terminate()
-        self.proc.wait(timeout=15)
+        try:
+            self.proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            self.proc.wait()
         self.node.destroy_node()
         rclpy.shutdown()
 

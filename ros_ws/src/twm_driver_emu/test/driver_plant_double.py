@@ -90,11 +90,12 @@ class PlantDouble:
                         input_power=p_loss + p_mech + 2.0 * (va > 0) + 2.0 * (vb > 0))
 
 
-def run(driver, plant, seconds, command=None, dt=0.01, on_step=None, heat=None):
+def run(driver, plant, seconds, command=None, dt=0.01, on_step=None, heat=None, thermistor=True):
     """Close the loop driver <-> plant for ``seconds``; returns a list of (Applied, Status, plant snapshot).
 
     ``command`` (a Command without t) is re-sent every step stamped with the step's time (a heartbeat);
-    ``heat`` [K/s] forces a temperature ramp; ``on_step(k, driver, plant)`` runs before each step.
+    ``heat`` [K/s] forces a temperature ramp; ``on_step(k, driver, plant)`` runs before each step;
+    ``thermistor`` false: the driver gets no temperature samples.
     """
     import dataclasses
 
@@ -109,7 +110,8 @@ def run(driver, plant, seconds, command=None, dt=0.01, on_step=None, heat=None):
         if command is not None:
             driver.command(dataclasses.replace(command, t=fb.t))
         driver.encoder_sample(fb.t, plant.position)
-        driver.temperature_sample(fb.t, plant.temperature)
+        if thermistor:
+            driver.temperature_sample(fb.t, plant.temperature)
         out, status = driver.update(fb)
         log.append((out, status, dict(t=plant.t, amplitude=plant.amplitude, speed=plant.speed,
                                       temperature=plant.temperature, resonance=plant.resonance(),

@@ -292,6 +292,21 @@ def test_floor_is_the_lowest_stable_frequency_compensated_for_temperature():
     assert log[-1][1].frequency_floor == pytest.approx(41000.0 * (1 - 4e-4 * (22.0 - 30.0)) + 150.0, abs=2.0)
 
 
+def test_without_a_thermistor_the_resonance_estimate_follows_the_tracking_frequency():
+    driver = Driver(CFG)
+    plant = PlantDouble(k_hz=800.0)
+    run(driver, plant, 5.0, command(), thermistor=False)
+    est0, f0 = driver.last_status.resonance_estimate, driver.applied.frequency
+    assert est0 == pytest.approx(CFG.frequency.nominal_resonance_hz, abs=20.0)  # factory value, uncompensated
+    assert driver.last_status.values["resonance_source"] == "factory, following the tracking frequency"
+    run(driver, plant, 40.0, command(), heat=0.3, thermistor=False)
+    s = driver.last_status
+    assert math.isnan(s.motor_temperature)
+    assert s.resonance_estimate - est0 == pytest.approx(driver.applied.frequency - f0, abs=5.0)
+    assert s.resonance_estimate < est0 - 50.0
+    assert s.frequency_floor == pytest.approx(40600.0)  # lowest stable frequency, not compensated: conservative
+
+
 def test_a_target_below_the_floor_stops_at_the_floor():
     cfg = dataclasses.replace(CFG, rotors={"nom": {"lowest_stable_hz": 41300.0}})
     _, plant, _, log = start(6.0, cfg=cfg, cmd=command(speed_setpoint=1000.0))

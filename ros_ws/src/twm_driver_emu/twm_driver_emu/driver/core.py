@@ -284,7 +284,7 @@ class Driver:
         self._start_sweep(Run.RECOVER)
 
     def _enter_track(self, tracking, speed_mode, a_f, v_work):
-        self.resonance.end_sweep(self.temperature)
+        self.resonance.end_sweep(self.f_cmd, self.temperature)
         self.run = Run.TRACK
         self._reset_loops(tracking, speed_mode, a_f, v_work)
 
@@ -534,8 +534,8 @@ class Driver:
                 else:
                     self.f_cmd = rate_limit(self.f_cmd, self._fixed_frequency(notes), fc.slew_hz_per_s, dt)
                 self.f_cmd = min(self.f_cmd, fc.start_hz)
-                if math.isfinite(gain) and tracking is not TrackingMode.FIXED_FREQUENCY:
-                    self.resonance.track(prev.frequency, gain, temperature, dt)
+                if tracking is not TrackingMode.FIXED_FREQUENCY and speed_mode is not SpeedMode.VIA_FREQUENCY:
+                    self.resonance.track(prev.frequency, temperature, dt)
             elif self.run is Run.REVERSE:
                 if self.reverse_step == "down":
                     v_work = 0.0
@@ -648,7 +648,8 @@ class Driver:
             values={
                 "sensor_amplitude_filtered": a_f, "sensor_phase_shift": phase_shift,
                 "sensor_phase_shift_target": phase_target if running else NAN,
-                "sensor_noise_std": sigma, "resonance_source": self.resonance.effective_source,
+                "sensor_noise_std": sigma, "resonance_source": self.resonance.source(temperature),
+                "resonance_fit_hz": self.resonance.fit_hz,
                 "pullout_count": self.pullout_count, "derate": derate, "output_limit": self.stage.v_max,
                 "saturated": warn_sat, "foldback": self.stage.foldback, "at_floor": self.at_floor,
                 "lowest_stable_hz": cfg.lowest_stable_hz, "encoder": self.encoder_enabled,

@@ -33,19 +33,20 @@ def thermal_scale(cfg, temperature_c):
 
 
 class ResonanceEstimator:
-    """The driver's estimate of the (loaded, nonlinear) stator resonance, i.e. where pull-out happens.
+    """The driver's estimate of where the (loaded, nonlinear) resonance curve jumps down: pull-out.
 
-    Sources, newest wins:
+    * factory: ``frequency.nominal_resonance_hz`` (the pull-out frequency measured at the reference
+      temperature, rated voltage, no load), scaled with the motor temperature sensor by
+      ``frequency.temp_coeff_per_k``. Without a temperature reading it follows the tracking frequency
+      instead: while the loop holds the sensor amplitude (or phase), the operating point keeps (nearly) the
+      distance to the resonance it had at the end of the start-up sweep;
+    * pull-out: the frequency of the last good sample before a detected pull-out is where the curve jumped
+      at that temperature. Learned pull-outs are kept: the estimate never falls below the highest one.
 
-    * prior: ``frequency.nominal_resonance_hz`` (factory value at the reference temperature), scaled with
-      the motor temperature sensor by ``frequency.temp_coeff_per_k``;
-    * sweep history: below resonance the sensor-to-drive gain g of these motors rises like 1/(f - f_r), so
-      1/g is nearly linear in f. A least-squares line through the last sweep samples gives f_r (where
-      1/g reaches 0) and the curve constant K; while tracking, f_r = f - K/g follows the operating point;
-    * pull-out: the frequency where the sensor amplitude collapsed is where the curve jumps at that
-      temperature. Learned pull-outs are kept: the estimate is never below the highest one.
-
-    Estimates are stored at the reference temperature and scaled to the present one.
+    Estimates are stored at the reference temperature and scaled to the present one. The sweep history also
+    gives a fit (below resonance 1/g, g the sensor-to-drive gain, is nearly linear in f far from it; the line
+    reaches 0 near the resonance), reported as a diagnostic only: on the twm_model USR60 the curve flattens
+    near resonance and the fit lands ~0.8 kHz above the measured pull-out.
     """
 
     N_FIT = 40
@@ -53,9 +54,9 @@ class ResonanceEstimator:
     def __init__(self, cfg):
         self.cfg = cfg
         self.samples = []  # (f, 1/g) of the present sweep
-        self.k = math.nan  # curve constant K [Hz] (g = K / (f - f_r))
-        self.ref_hz = cfg.frequency.nominal_resonance_hz  # estimate referred to the reference temperature
-        self.source = "prior"
+        self.fit_hz = math.nan  # sweep fit (diagnostic), at the temperature of its sweep
+        self.follow_hz = math.nan  # estimate following the tracking frequency (no temperature reading)
+        self.offset_hz = math.nan  # tracking frequency minus that estimate, from the end of the sweep
         self.pullout_ref_hz = -math.inf  # highest learned pull-out, at the reference temperature
         self.smooth = LowPass(1.0)
 
@@ -67,50 +68,51 @@ class ResonanceEstimator:
             self.samples.append((f, 1.0 / gain))
             del self.samples[: -self.N_FIT]
 
-    def end_sweep(self, temperature_c):
-        """Fit the sweep; returns True when it gave a plausible estimate."""
-        pts = self.samples
-        self.samples = []
+    def _base(self, temperature_c):
+        if math.isfinite(temperature_c) or not math.isfinite(self.follow_hz):
+            return self.cfg.frequency.nominal_resonance_hz * thermal_scale(self.cfg, temperature_c)
+        return self.follow_hz
+
+    def end_sweep(self, f_end, temperature_c):
+        """The sweep ended at ``f_end``: remember the distance to the estimate, fit the history."""
+        if not math.isfinite(temperature_c):
+            self.offset_hz = f_end - self._base(temperature_c)
+            self.follow_hz = f_end - self.offset_hz
+            self.smooth.reset(self.follow_hz)
+        pts, self.samples = self.samples, []
         if len(pts) < 8:
-            return False
+            return
         n = len(pts)
         mf = sum(p[0] for p in pts) / n
         my = sum(p[1] for p in pts) / n
         sff = sum((p[0] - mf) ** 2 for p in pts)
-        if sff <= 0.0:
-            return False
-        slope = sum((p[0] - mf) * (p[1] - my) for p in pts) / sff
-        if slope <= 0.0:
-            return False
-        f_r = mf - my / slope
-        lo = self.cfg.frequency.band_hz[0] - 3000.0
-        if not lo < f_r < min(p[0] for p in pts):
-            return False
-        self.k = 1.0 / slope
-        self.ref_hz = f_r / thermal_scale(self.cfg, temperature_c)
-        self.smooth.reset(self.ref_hz)
-        self.source = "sweep"
-        return True
+        slope = sum((p[0] - mf) * (p[1] - my) for p in pts) / sff if sff > 0.0 else 0.0
+        if slope > 0.0:
+            f_r = mf - my / slope
+            if self.cfg.frequency.band_hz[0] - 3000.0 < f_r < min(p[0] for p in pts):
+                self.fit_hz = f_r
 
-    def track(self, f, gain, temperature_c, dt):
-        """Follow the operating point while tracking (needs a sweep fit)."""
-        if not (math.isfinite(self.k) and gain > 0.0 and math.isfinite(gain)):
-            return
-        f_r = f - self.k / gain
-        if f_r >= f:
-            return
-        self.ref_hz = self.smooth.update(f_r / thermal_scale(self.cfg, temperature_c), dt)
+    def track(self, f, temperature_c, dt):
+        """Follow the operating point while a tracking loop holds its target (no temperature reading)."""
+        if not math.isfinite(temperature_c) and math.isfinite(self.offset_hz):
+            self.follow_hz = self.smooth.update(f - self.offset_hz, dt)
 
     def pullout(self, f, temperature_c):
         self.pullout_ref_hz = max(self.pullout_ref_hz, f / thermal_scale(self.cfg, temperature_c))
-        self.k = math.nan  # the sweep fit is no longer trusted; the next sweep refits it
+        if not math.isfinite(temperature_c):
+            self.follow_hz = max(self.follow_hz, f) if math.isfinite(self.follow_hz) else f
+            self.offset_hz = math.nan  # re-learned at the end of the recovery sweep
+            self.smooth.reset(self.follow_hz)
 
-    @property
-    def effective_source(self):
-        return "pullout" if self.pullout_ref_hz >= self.ref_hz else self.source
+    def source(self, temperature_c):
+        if self.pullout_ref_hz * thermal_scale(self.cfg, temperature_c) >= self._base(temperature_c):
+            return "pullout"
+        if math.isfinite(temperature_c):
+            return "factory, temperature-compensated"
+        return "factory, following the tracking frequency" if math.isfinite(self.follow_hz) else "factory"
 
     def estimate(self, temperature_c):
-        return max(self.ref_hz, self.pullout_ref_hz) * thermal_scale(self.cfg, temperature_c)
+        return max(self._base(temperature_c), self.pullout_ref_hz * thermal_scale(self.cfg, temperature_c))
 
     def floor(self, temperature_c, lowest_stable_hz):
         """Lowest frequency allowed now: band, lowest stable frequency, resonance + margin [Hz]."""
