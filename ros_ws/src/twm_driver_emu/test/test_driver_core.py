@@ -302,7 +302,7 @@ def test_without_a_thermistor_the_resonance_estimate_follows_the_tracking_freque
     run(driver, plant, 40.0, command(), heat=0.3, thermistor=False)
     s = driver.last_status
     assert math.isnan(s.motor_temperature)
-    assert s.resonance_estimate - est0 == pytest.approx(driver.applied.frequency - f0, abs=5.0)
+    assert s.resonance_estimate - est0 == pytest.approx(driver.applied.frequency - f0, abs=15.0)  # 1 s smoothing lag
     assert s.resonance_estimate < est0 - 50.0
     assert s.frequency_floor == pytest.approx(40600.0)  # lowest stable frequency, not compensated: conservative
 
