@@ -143,3 +143,25 @@ def test_a_real_time_run_follows_the_wall_clock(tmp_path):
         span = (bag.end_ns - bag.start_ns) / 1e9
     assert len(states) > 50 and 1.5 < span < 10.0
     assert any(s.load_torque == pytest.approx(0.1) for s in states)
+
+
+def test_the_shipped_fault_drill_injects_every_fault_the_driver_reports(tmp_path):
+    from twm_tools import scenario
+
+    result = ScenarioRunner(scenario.load("fault_drill"), mode="stepping", run_dir=tmp_path / "drill").run()
+    status = by_stamp(result.bag, "/twm/driver_status")
+    feedback = by_stamp(result.bag, "/twm/electrical_feedback")
+
+    def flags(t):
+        return status[round(t * 1e9)]["fault_flags"]
+
+    # each window of the drill (see fault_drill.yaml): the driver's fault bit is up inside, down before
+    for t_in, t_before, bit in ((5.5, 3.9, 4), (17.5, 15.9, 1), (25.5, 23.9, 8), (32.0, 30.9, 16)):
+        assert flags(t_in) & bit, f"fault bit {bit} not set at {t_in} s: {status[round(t_in * 1e9)]}"
+        assert not flags(t_before) & bit
+    # a noisy sensor is not necessarily a detected fault, but the driver measures the noise
+    noisy = [status[t]["sensor_amplitude"] - feedback[t]["sensor_amplitude"] for t in status
+             if 10.5e9 <= t < 13e9 and t in feedback]
+    quiet = [status[t]["sensor_amplitude"] - feedback[t]["sensor_amplitude"] for t in status
+             if 8e9 <= t < 10e9 and t in feedback]
+    assert max(abs(x) for x in noisy) > 0.5 > max(abs(x) for x in quiet)
