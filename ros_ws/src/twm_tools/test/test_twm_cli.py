@@ -49,6 +49,14 @@ def test_every_subcommand_has_help(capsys):
         assert f"usage: twm {name}" in capsys.readouterr().out
 
 
+def runs_something(parser):
+    """The parser sets a callable ``func``, or each of its sub-actions does (``twm bag info``, ``twm maps build``)."""
+    if callable(parser.get_default("func")):
+        return True
+    actions = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return bool(actions) and all(runs_something(p) for a in actions for p in a.choices.values())
+
+
 def test_each_command_module_registers_one_subcommand_named_after_it():
     for module in cli.command_modules():
         name = module.__name__.rsplit(".", 1)[1]
@@ -56,7 +64,7 @@ def test_each_command_module_registers_one_subcommand_named_after_it():
         sub = parser.add_subparsers(dest="command")
         module.register(sub)
         assert list(sub.choices) == [name]
-        assert callable(sub.choices[name].get_default("func"))  # commands may require arguments
+        assert runs_something(sub.choices[name]), f"twm {name} sets no func"  # commands may require arguments
 
 
 def test_demo_help_says_what_it_does():

@@ -36,7 +36,10 @@ def main(argv=None):
     """Entry point of the ``twm`` console script; returns the exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)  # exits with status 2 and a message on bad input
-    return args.func(args)
+    func = getattr(args, "func", None)
+    if func is None:  # a command whose action was not given
+        parser.parse_args([args.command, "--help"])
+    return func(args)
 
 
 if __name__ == "__main__":
