@@ -117,3 +117,21 @@ def test_complex_rayleigh_quotient_matches_complex_eigenvalue():
     lam_ex = w[np.argmin(np.abs(w - lam_rq))]
     assert lam_rq.imag / lam_rq.real == pytest.approx(1 / 500, rel=1e-3)
     assert abs(lam_rq - lam_ex) / abs(lam_ex) < 1e-8
+
+
+def test_radial_fin_stiffness_of_the_teeth_is_psd_and_stiffens():
+    from twm_model.physics.materials import get_material
+    from twm_model.physics.motor import _density, _elastic_of
+    from twm_model.physics.presets import load_preset
+    from twm_model.physics.rayleigh_ritz import radial_fin_stiffness
+
+    sec = load_preset("mock_shinsei").stator_section
+    asm = assemble(sec, 9)
+    kf = radial_fin_stiffness(asm, lambda m: get_material(m).E)
+    assert np.allclose(kf, kf.T) and np.linalg.eigvalsh(kf).min() > -1e-9 * np.abs(kf).max()
+    M = mass_matrix(asm, _density)
+    K = stiffness_matrix(asm, _elastic_of(150.0, 303.15, 2 * np.pi * 40e3, 313.15)).real
+    f0 = np.sqrt(solve_modes(K, M, 1).omega2[0])
+    f1 = np.sqrt(solve_modes(K + kf, M, 1).omega2[0])
+    assert 1.0 < f1 / f0 < 1.05  # teeth are slit: their radial fins stiffen the ring only a little
+    assert np.allclose(radial_fin_stiffness(asm, lambda m: get_material(m).E, 0.5), 0.5 * kf)

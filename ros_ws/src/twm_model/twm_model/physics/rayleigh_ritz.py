@@ -198,6 +198,26 @@ def _assemble_cached(section: CrossSection, n_waves: int, n_w: int, n_inplane: i
     return Assembly(section, basis, n_waves, ops, mass, stiff, piezo)
 
 
+def radial_fin_stiffness(asm: Assembly, modulus_of, scale: float = 1.0) -> np.ndarray:
+    """Diagnostic only (never used by ``build_motor``): stiffness the teeth would add as radial fins.
+
+    The model treats the teeth as rigid mass (5.3.1). Circumferentially slit teeth keep their radial bending
+    stiffness, so the upper bound of what that neglect leaves out is the uniaxial radial strain energy
+    ½∫ scale·E·fill·S1² dV of the tooth volume, S1 = μ' − zψ'' (2.19). ``modulus_of(material) -> E'`` [Pa].
+    """
+    ops, r = asm.ops, asm.ops.r
+    jac = np.pi * ops.wq * r
+    K = np.zeros((asm.basis.n_dof, asm.basis.n_dof))
+    A, B = ops.B0[0], ops.Bk[0]
+    for t in asm.section.teeth:
+        zl, zh = t.z_interval(r)
+        h0, h1, h2 = (np.asarray(m) * t.fill(r) for m in _moments(zl, zh))
+        e = scale * modulus_of(t.material)
+        X = _sym_product(A, B, jac * h1)
+        K += e * (_sym_product(A, A, jac * h0) + X + X.T + _sym_product(B, B, jac * h2))
+    return K
+
+
 def mass_matrix(asm: Assembly, density_of) -> np.ndarray:
     return sum(density_of(m) * M for m, M in asm.mass.items())
 
