@@ -37,3 +37,12 @@ def test_a_newer_feedback_or_the_timeout_releases_a_waiting_one():
     assert gate.offer_feedback(0.02, "fb2") == ["fb1"]
     assert gate.expire() == "fb2"
     assert gate.expire() is None
+
+
+def test_after_a_timeout_the_gate_stops_waiting_for_commands_until_one_arrives():
+    gate = LockstepGate(True)
+    gate.offer_feedback(0.01, "fb1")
+    assert gate.expire(timed_out=True) == "fb1"
+    assert gate.offer_feedback(0.02, "fb2") == ["fb2"]  # upstream gone: no more waiting
+    gate.offer_command(0.02)
+    assert gate.offer_feedback(0.03, "fb3") == []  # it is back: lockstep again

@@ -9,7 +9,9 @@ Pure bookkeeping, no ROS. The node runs one control update per ElectricalFeedbac
 
 Auxiliary inputs published more slowly than the feedback are not waited for; the update uses their newest
 sample stamped <= t. Without ``sync`` every feedback is processed on arrival. :meth:`expire` lets the node
-give up waiting after a wall-clock timeout (a missing upstream must not hang a run forever).
+give up waiting after a wall-clock timeout (a missing upstream must not hang a run forever); after that the
+gate stops waiting for commands (the upstream is taken as gone) until the next command arrives, so a run
+without its upstream steps on at full speed and the driver's command timeout turns the output off.
 """
 
 import math
@@ -23,6 +25,7 @@ class LockstepGate:
         self.aux_last = {name: -math.inf for name in aux_names}
         self.aux_lockstep = dict.fromkeys(aux_names, False)
         self.last_t = None
+        self.upstream_gone = False
 
     def offer_feedback(self, t, payload):
         """A feedback sample arrived; returns the samples ready to process now, oldest first."""
@@ -39,6 +42,7 @@ class LockstepGate:
 
     def offer_command(self, t):
         self.command_stamp = max(self.command_stamp, t)
+        self.upstream_gone = False
         return self._release()
 
     def offer_aux(self, name, t):
@@ -51,16 +55,18 @@ class LockstepGate:
             return []
         t = self.pending[0]
         missing = []
-        if self.sync and self.command_stamp < t:
+        if self.sync and self.command_stamp < t and not self.upstream_gone:
             missing.append("driver_command")
         if self.sync:
             missing += [n for n, lock in self.aux_lockstep.items() if lock and self.aux_last[n] < t]
         return missing
 
-    def expire(self):
-        """Give up waiting: returns the pending payload (or None)."""
+    def expire(self, timed_out=False):
+        """Give up waiting (``timed_out``: after the wall-clock timeout); returns the pending payload or None."""
         if self.pending is None:
             return None
+        if timed_out and "driver_command" in self.waiting_for():
+            self.upstream_gone = True
         t, payload = self.pending
         self.pending = None
         self._done(t)

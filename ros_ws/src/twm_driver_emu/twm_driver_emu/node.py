@@ -85,6 +85,7 @@ class DriverNode(Node):
         self.feedback_lost = False
         self.pending_since = None  # steady-clock time the pending sample started waiting
         self.last_diag = None  # (state, flags, level, message-less key) and feedback time of the last diagnostics
+        self.last_output = None  # (feedback stamp [s], DriveCommand, DriverStatus) of the last control update
         self._warned = set()
 
         self.pub_drive = self.create_publisher(DriveCommand, "drive_command", 10)
@@ -169,7 +170,15 @@ class DriverNode(Node):
         self._process(self.gate.offer_aux("temperature", t))
 
     def _on_feedback(self, msg):
-        ready = self.gate.offer_feedback(stamp_seconds(msg.header.stamp), msg)
+        t = stamp_seconds(msg.header.stamp)
+        if self.last_output is not None and t <= self.last_output[0]:
+            # a model that re-publishes its outputs while waiting (a late peer may have missed them): answer the
+            # step already computed again, never run it twice
+            if t == self.last_output[0]:
+                self.pub_drive.publish(self.last_output[1])
+                self.pub_status.publish(self.last_output[2])
+            return
+        ready = self.gate.offer_feedback(t, msg)
         if self.gate.pending is not None and self.pending_since is None:
             self.pending_since = self.steady.now()
         self._process(ready)
@@ -213,7 +222,8 @@ class DriverNode(Node):
         if self.feedback_lost:
             self.get_logger().info("electrical feedback is back")
             self.feedback_lost = False
-        self._publish(msg.header.stamp, out, status)
+        cmd, st = self._publish(msg.header.stamp, out, status)
+        self.last_output = (t, cmd, st)
 
     def _publish(self, stamp, out, status):
         cmd = DriveCommand()
@@ -235,6 +245,7 @@ class DriverNode(Node):
         st.active_faults = list(status.active_faults)
         self.pub_status.publish(st)
         self._maybe_diagnostics(stamp, status)
+        return cmd, st
 
     def _maybe_diagnostics(self, stamp, status):
         key = (status.state, status.fault_flags, status.level, tuple(n.split(":")[0] for n in status.notes))
@@ -283,9 +294,10 @@ class DriverNode(Node):
         waited = (self.steady.now() - self.pending_since).nanoseconds * 1e-9
         if waited > self.get_parameter("command_sync_timeout").value:
             missing = self.gate.waiting_for()
-            self._warn_once("sync", f"waited {waited:.1f} s for {missing} at t={self.gate.pending[0]:.3f}: "
-                                    "running the update without (command_sync_timeout)")
-            payload = self.gate.expire()
+            self.get_logger().warning(f"waited {waited:.1f} s for {missing} at t={self.gate.pending[0]:.3f}: running "
+                                      "the update without them (command_sync_timeout); not waiting for commands "
+                                      "again until one arrives")
+            payload = self.gate.expire(timed_out=True)
             self.pending_since = None
             if payload is not None:
                 self._update(payload)

@@ -322,7 +322,7 @@ class Driver:
                 d2 = 0.5 * (m.sensor_amplitude - self.prev_raw) ** 2
                 var = self.noise_var.value if math.isfinite(self.noise_var.value) else 0.0
                 ref = a_f_prev if math.isfinite(a_f_prev) else m.sensor_amplitude
-                self.noise_var.update(min(d2, 4.0 * var + (0.01 * ref) ** 2), dt)
+                self.noise_var.update(min(d2, 16.0 * var + (0.02 * ref) ** 2), dt)
             self.prev_raw = m.sensor_amplitude
         self.sensor.tau = tc.noisy_filter_s if self.noisy else tc.sensor_filter_s
         self.sensor.update(m.sensor_amplitude, m.sensor_phase, dt)
@@ -567,8 +567,8 @@ class Driver:
             # stall
             if self.run is Run.TRACK:
                 if math.isfinite(speed):
-                    wanted = setpoint if closed else setpoint
-                    cond = (abs(speed) < p.stall_speed_rad_s and wanted >= 3.0 * p.stall_speed_rad_s
+                    # not turning the commanded way (held, or back-driven by an overload) while driven
+                    cond = (self.direction * speed < p.stall_speed_rad_s and setpoint >= 3.0 * p.stall_speed_rad_s
                             and self.stage.amplitude >= 0.5 * o.voltage_peak * derate)
                 elif tracking is TrackingMode.AMPLITUDE_HOLD and math.isfinite(a_target) and math.isfinite(a_f):
                     cond = self.at_floor and a_f < p.stall_amplitude_fraction * a_target
