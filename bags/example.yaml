@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: 259dba07ea547143fda2e5a0d9da281e48f49f7ba5846bda770a67752ac96de8
+code_fingerprint: 790b90c65ad405d086a8194dd7e4738551fb028982991484f90bf70d5ad2d29d
 duration_s: 6.0
 messages: 4229
-mcap_bytes: 356420
+mcap_bytes: 354381
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
