@@ -338,7 +338,7 @@ def test_over_temperature_derates_then_shuts_down_with_hysteresis():
 
 def test_stall_with_encoder():
     driver, plant, cmd, _ = start(5.0, encoder=True)
-    plant.load_torque = 10.0
+    plant.load_torque = 1.0  # above the double's stall torque (~0.5 N m)
     log = run(driver, plant, 3.0, cmd)
     assert log[-1][1].state == State.FAULT and log[-1][1].fault_flags & Fault.STALL
     assert not log[-1][0].enable
@@ -492,3 +492,35 @@ def test_identical_inputs_give_identical_outputs():
         return [(o.frequency, o.amplitude_a, s.state) for o, s, _ in run(d, PlantDouble(k_hz=800.0), 4.0, command())]
 
     assert once() == once()
+
+
+# -- output stage ------------------------------------------------------------------------------------------------
+
+
+def test_supply_sags_with_the_load_and_limits_at_its_current_limit():
+    from twm_driver_emu.driver.output_stage import bus_voltage
+
+    v0, i0 = bus_voltage(CFG, 0.0, 0.0, 0.0, 0.0)
+    v1, i1 = bus_voltage(CFG, 0.0, 20.0, 0.5, 0.5)
+    s = CFG.supply
+    assert i0 == pytest.approx(s.quiescent_power_w / v0)
+    assert v0 == pytest.approx(s.voltage_v - s.internal_resistance_ohm * i0)
+    assert v1 < v0 and v1 == pytest.approx(s.voltage_v - s.internal_resistance_ohm * i1)
+    assert i1 == pytest.approx((20.0 + 0.5 * CFG.output.output_resistance_ohm * 0.5) / s.efficiency / v1
+                               + s.quiescent_power_w / v1)
+    v2, i2 = bus_voltage(CFG, 0.0, 200.0, 1.0, 1.0)  # beyond the current limit: the bus collapses
+    assert i2 == s.current_limit_a and v2 < 0.5 * s.voltage_v
+    assert bus_voltage(CFG, 0.25, 0.0, 0.0, 0.0)[0] == pytest.approx(0.75 * v0, rel=0.01)
+
+
+def test_over_current_folds_back_and_trips_the_amplifier():
+    driver, plant, cmd, _ = start(5.0)
+    plant.capacitance = 45e-9  # ~1.6 A at 150 Vp: above the 1.5 A limit
+    log = run(driver, plant, 2.0, cmd)
+    assert any(s.values["foldback"] < 1.0 for _, s, _ in log)
+    assert log[-1][0].amplitude_a < CFG.output.voltage_peak
+    assert log[-1][1].state != State.FAULT
+    plant.capacitance = 100e-9  # ~3.6 A: above the trip level
+    driver2 = Driver(CFG)
+    log = run(driver2, plant, 1.0, cmd)
+    assert log[-1][1].state == State.FAULT and log[-1][1].fault_flags & Fault.AMPLIFIER

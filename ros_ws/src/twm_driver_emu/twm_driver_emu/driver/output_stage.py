@@ -4,8 +4,8 @@ Supply. The DC source (``supply.voltage_v``, reduced by an injected sag) feeds t
 ``supply.internal_resistance_ohm``. The stage draws the motor's real input power (measured:
 ``ElectricalFeedback.input_power``), the copper loss of the phase currents in ``output.output_resistance_ohm``,
 divided by ``supply.efficiency``, plus ``supply.quiescent_power_w``. The bus voltage solves
-V_bus = V_src - R I, I = P / V_bus; a demand beyond the source (or its current limit) collapses the bus to
-what the source can deliver.
+V_bus = V_src - R I, I = P / V_bus; a demand beyond the source's current limit pulls the bus down in
+proportion to the overload (constant-current mode).
 
 Amplifier. The peak output is at most ``boost_gain`` x V_bus (full modulation) and never above
 ``output.voltage_limit_peak``: a command above that saturates (clipped, flagged). A phase current above
@@ -44,9 +44,13 @@ def bus_voltage(cfg, sag, input_power, current_a, current_b):
     disc = v_src * v_src - 4.0 * s.internal_resistance_ohm * p
     v_bus = 0.5 * (v_src + math.sqrt(disc)) if disc >= 0.0 else 0.5 * v_src
     current = p / v_bus if v_bus > 0.0 else 0.0
-    if current > s.current_limit_a:  # current-limited source: the bus droops until I = I_lim
-        current = s.current_limit_a
-        v_bus = min(v_bus, p / current)
+    if current > s.current_limit_a or disc < 0.0:
+        # constant-current limit: the source delivers at most p_cc; the stage's constant-power demand pulls the
+        # bus down in proportion (the output limit follows the bus, the demand falls, the loop settles there)
+        v_cc = max(v_src - s.internal_resistance_ohm * s.current_limit_a, 0.0)
+        p_cc = v_cc * s.current_limit_a
+        v_bus = min(v_bus, v_cc * min(1.0, p_cc / p))
+        current = min(current, s.current_limit_a)
     return v_bus, current
 
 
