@@ -464,7 +464,9 @@ def test_unknown_fault_is_refused():
 def test_speed_loops_reach_the_setpoint(mode, tracking):
     sp = 15.0
     cmd = command(speed_setpoint=sp, speed_mode=mode, tracking_mode=tracking, fixed_frequency=40900.0)
-    driver, plant, _, log = start(10.0, cmd=cmd, encoder=True)
+    # on the double, speed at a fixed frequency scales with the voltage down to 0 V (unlike the real motor's)
+    cfg = CFG.with_overrides({"output.min_voltage_peak": 30.0})
+    driver, plant, _, log = start(10.0, cfg=cfg, cmd=cmd, encoder=True)
     s = log[-1][1]
     assert s.speed_mode == mode and s.state == State.TRACKING
     assert plant.speed == pytest.approx(sp, rel=0.03)

@@ -29,7 +29,7 @@ output:
   rated_voltage_rms: 100.0         # thesis 4.1: factory specification 100 V rms (141 V peak)
   voltage_peak: 150.0              # thesis 4.1: the Shinsei driver measured 5-10 % higher: 150 V peak
   voltage_limit_peak: 160.0        # judgement: 13 % headroom above rated
-  min_voltage_peak: 30.0
+  min_voltage_peak: 100.0          # thesis 4.1: below ~100 Vp operation is "not sustainable" (premature stall)
   amplitude_slew_v_per_s: 1500.0
   phase_slew_rad_per_s: 30.0
   min_phase_rad: 0.15

@@ -32,7 +32,7 @@ output:
   rated_voltage_rms: 100.0         # thesis 4.1: factory specification 100 V rms (141 V peak)
   voltage_peak: 175.0              # thesis 4.4
   voltage_limit_peak: 200.0        # thesis 4.4 went to 200 Vp
-  min_voltage_peak: 30.0
+  min_voltage_peak: 150.0          # thesis 4.4: 150 Vp "rejected as a valid operating voltage" for this motor
   amplitude_slew_v_per_s: 1500.0
   phase_slew_rad_per_s: 30.0
   min_phase_rad: 0.15
