@@ -134,7 +134,8 @@ def test_changes_due_at_zero_become_start_parameters():
     assert model["ambient_temperature"] == 25.0 and model["cooling"] == "forced_air"
     assert model["load_constant_torque"] == 0.1
     assert driver == {"preset": "usr60", "encoder": True, "command_timeout": 1.0, "use_sim_time": True,
-                      "command_sync": True}
+                      "command_sync": True, "command_sync_timeout": 120.0}
+    assert model["step_sync_timeout"] == 120.0
     assert command["enable"] is True and command["speed_setpoint"] == 7.0
     assert [f.args["name"] for f in faults] == ["sensor_noisy"]
     assert load["constant_torque"] == 0.1 and load["viscous"] == 0.0  # the later load step keeps the torque

@@ -57,6 +57,7 @@ RECORDED_TOPICS = {
 MODEL_OUTPUTS = ["/twm/motor_state", "/twm/electrical_feedback", "/twm/joint_states", "/twm/temperature"]
 DRIVER_OUTPUTS = ["/twm/drive_command", "/twm/driver_status"]
 
+SYNC_TIMEOUT = 120.0  # [s, wall] the nodes wait for their upstream in stepping runs
 DOMAIN_MIN, DOMAIN_MAX = 1, 100  # shared with the test suite's conftest.py: the same lock files
 
 
@@ -237,6 +238,10 @@ class NodeRun:
         if self.mode == "stepping":
             model.update(mode="stepping", step_sync=True)
             driver.update(use_sim_time=True, command_sync=True)
+            # a busy machine must not break the lockstep: the nodes' wall-clock waits are long (the runner
+            # itself reports a model that stops stepping, after stall_timeout)
+            model.setdefault("step_sync_timeout", SYNC_TIMEOUT)
+            driver.setdefault("command_sync_timeout", SYNC_TIMEOUT)
         else:
             model.update(mode="realtime")
             driver.update(use_sim_time=False)
