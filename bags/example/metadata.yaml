@@ -238,7 +238,7 @@ rosbag2_bagfile_information:
     preset: usr60
     model_parameters: '{"preset": "usr60", "ambient_temperature": 30.0, "cooling":
       "forced_air", "cooling_air_temperature": 30.0, "mode": "stepping", "step_sync":
-      true}'
+      true, "step_sync_timeout": 120.0}'
     driver_parameters: '{"preset": "usr60", "use_sim_time": true, "command_sync":
-      true}'
+      true, "command_sync_timeout": 120.0}'
   ros_distro: kilted
