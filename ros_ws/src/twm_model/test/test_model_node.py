@@ -54,7 +54,7 @@ class Peer(Node):
 
 
 @pytest.fixture
-def graph():
+def graph(tmp_path):
     """Start model processes (``start(**params)``) and spin the peer until a condition holds."""
     rclpy.init()
     peer = Peer()
@@ -64,17 +64,21 @@ def graph():
         args = [BIN, "--ros-args", "-r", f"__ns:={NS}", "-p", "mode:=stepping"]
         for k, v in params.items():
             args += ["-p", f"{k}:={str(v).lower() if isinstance(v, bool) else v}"]
-        procs.append(subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True))
+        log = open(tmp_path / f"model{len(procs)}.log", "w")  # a file, never a pipe nobody drains
+        procs.append(subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT))
+        log.close()
 
     def spin_until(condition, wall_timeout=300.0):
         deadline = time.monotonic() + wall_timeout
         while not condition():
             rclpy.spin_once(peer, timeout_sec=0.05)
             if time.monotonic() > deadline:
-                out = procs[-1].stdout.read() if procs and procs[-1].poll() is not None else "(running)"
-                raise AssertionError(f"timed out at sim time {peer.sim_time():.3f} s; model output: {out}")
+                raise AssertionError(f"timed out at sim time {peer.sim_time():.3f} s; model output: {output()}")
             if procs and procs[-1].poll() is not None and not condition():
-                raise AssertionError(f"model exited {procs[-1].returncode}: {procs[-1].stdout.read()}")
+                raise AssertionError(f"model exited {procs[-1].returncode}: {output()}")
+
+    def output():
+        return (tmp_path / f"model{len(procs) - 1}.log").read_text()
 
     peer.start, peer.spin_until = start, spin_until
     yield peer

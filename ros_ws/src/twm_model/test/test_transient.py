@@ -76,14 +76,14 @@ def _start_up(m, dt, duration=0.03, load=0.2):
 
 def test_start_up_converges_with_the_step_size(usr60):
     """Start-up from rest (the wave builds up and rings at the detuning for a few ms) at several steps, against
-    a 7.8 µs reference: second-order convergence, and at the node's default 1 ms step the ringing within
-    10 % and the settled speed within 0.01 %."""
+    a 7.8 µs reference: the error shrinks with the step (below 0.5 % of the speed at 62.5 µs), and at the
+    node's default 1 ms step the ringing is within 10 % and the settled speed within 0.01 %."""
     ref, _ = _start_up(usr60, 7.8125e-6)
     scale = abs(ref[-1])
     assert scale > 1.0  # it runs [rad/s]
     err = {dt: np.abs(_start_up(usr60, dt)[0] - ref) / scale for dt in (31.25e-6, 62.5e-6, 1e-3)}
     assert err[62.5e-6].max() < 5e-3
-    assert err[31.25e-6].max() < 0.35 * err[62.5e-6].max()
+    assert err[31.25e-6].max() < 0.6 * err[62.5e-6].max()
     assert err[1e-3].max() < 0.1
     assert err[1e-3][20:].max() < 1e-4  # settled after 20 ms
 

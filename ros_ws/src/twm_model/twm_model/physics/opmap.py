@@ -23,6 +23,7 @@ content, the rotor, the grids and :data:`MAP_VERSION`, and rebuilt when any of t
 
 import hashlib
 import json
+import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
@@ -229,20 +230,21 @@ def _axis(grid, x, cubic, idx, w, dw):
 
 
 @jit
-def _interp5(values, grids0, grids1, grids2, grids3, grids4, cubic, x, channels, out, grads):
-    """Tensor-product interpolation of ``values[..., c]`` for c in ``channels`` at the 5-D point x.
+def _offsets(values, idx, m):
+    """Turn the node indices of each axis into flat offsets of their channel records (C order)."""
+    stride = values.shape[5]
+    for k in range(4, -1, -1):
+        for a in range(m[k]):
+            idx[k, a] *= stride
+        stride *= values.shape[k]
 
-    ``out[c]`` and ``grads[k, c]`` (d/dx_k for the axes k = 2, 3, 4: u, ρ, s) are *added to*.
-    """
-    idx = np.empty((5, 4), np.int64)
-    w = np.zeros((5, 4))
-    dw = np.zeros((5, 4))
-    m = np.empty(5, np.int64)
-    m[0] = _axis(grids0, x[0], cubic[0], idx[0], w[0], dw[0])
-    m[1] = _axis(grids1, x[1], cubic[1], idx[1], w[1], dw[1])
-    m[2] = _axis(grids2, x[2], cubic[2], idx[2], w[2], dw[2])
-    m[3] = _axis(grids3, x[3], cubic[3], idx[3], w[3], dw[3])
-    m[4] = _axis(grids4, x[4], cubic[4], idx[4], w[4], dw[4])
+
+@jit
+def _accumulate(flat, idx, w, dw, m, channels, alt, w_alt, dw_alt, out, grads):
+    """Sum the tensor-product weights (w, d/dx dw) of the nodes (flat offsets idx, counts m) times the
+    channel values into ``out[c]`` and ``grads[k, c]`` (k: axes u, ρ, s). Channels with ``alt[i]`` take the
+    ρ-axis weights ``w_alt``/``dw_alt`` instead of ``w[3]``/``dw[3]``."""
+    n_ch = channels.size
     for a0 in range(m[0]):
         w0 = w[0, a0]
         if w0 == 0.0:
@@ -251,26 +253,69 @@ def _interp5(values, grids0, grids1, grids2, grids3, grids4, cubic, x, channels,
             w1 = w0 * w[1, a1]
             if w1 == 0.0:
                 continue
+            o1 = idx[0, a0] + idx[1, a1]
             for a2 in range(m[2]):
-                if w[2, a2] == 0.0 and dw[2, a2] == 0.0:
+                w2, d2 = w1 * w[2, a2], w1 * dw[2, a2]
+                if w2 == 0.0 and d2 == 0.0:
                     continue
+                o2 = o1 + idx[2, a2]
                 for a3 in range(m[3]):
-                    if w[3, a3] == 0.0 and dw[3, a3] == 0.0:
+                    w3, d3, v3, e3 = w[3, a3], dw[3, a3], w_alt[a3], dw_alt[a3]
+                    if w3 == 0.0 and d3 == 0.0 and v3 == 0.0 and e3 == 0.0:
                         continue
+                    o3 = o2 + idx[3, a3]
                     for a4 in range(m[4]):
-                        if w[4, a4] == 0.0 and dw[4, a4] == 0.0:
+                        w4, d4 = w[4, a4], dw[4, a4]
+                        if w4 == 0.0 and d4 == 0.0:
                             continue
-                        node = values[idx[0, a0], idx[1, a1], idx[2, a2], idx[3, a3], idx[4, a4]]
-                        wt = w1 * w[2, a2] * w[3, a3] * w[4, a4]
-                        gu = w1 * dw[2, a2] * w[3, a3] * w[4, a4]
-                        gr = w1 * w[2, a2] * dw[3, a3] * w[4, a4]
-                        gs = w1 * w[2, a2] * w[3, a3] * dw[4, a4]
-                        for c in channels:
-                            v = node[c]
-                            out[c] += wt * v
-                            grads[0, c] += gu * v
-                            grads[1, c] += gr * v
-                            grads[2, c] += gs * v
+                        o4 = o3 + idx[4, a4]
+                        for ci in range(n_ch):
+                            c = channels[ci]
+                            r, dr = (v3, e3) if alt[ci] else (w3, d3)
+                            v = flat[o4 + c]
+                            out[c] += w2 * r * w4 * v
+                            grads[0, c] += d2 * r * w4 * v
+                            grads[1, c] += w2 * dr * w4 * v
+                            grads[2, c] += w2 * r * d4 * v
+
+
+@jit
+def _interp5(values, grids0, grids1, grids2, grids3, grids4, cubic, x, channels, out, grads, correction):
+    """Tensor-product interpolation of ``values[..., c]`` (C-contiguous) for c in ``channels`` at the 5-D
+    point x; ``out[c]`` and ``grads[k, c]`` (d/dx_k for the axes u, ρ, s) are *added to*.
+
+    Channels flagged in ``correction`` get the value at x minus the value at ρ = 0 (same f, T, u, s) instead.
+    """
+    idx = np.zeros((5, 4), np.int64)
+    w = np.zeros((5, 4))
+    dw = np.zeros((5, 4))
+    m = np.empty(5, np.int64)
+    m[0] = _axis(grids0, x[0], cubic[0], idx[0], w[0], dw[0])
+    m[1] = _axis(grids1, x[1], cubic[1], idx[1], w[1], dw[1])
+    m[2] = _axis(grids2, x[2], cubic[2], idx[2], w[2], dw[2])
+    m[3] = _axis(grids3, x[3], cubic[3], idx[3], w[3], dw[3])
+    m[4] = _axis(grids4, x[4], cubic[4], idx[4], w[4], dw[4])
+    w_alt = w[3].copy()
+    dw_alt = dw[3].copy()
+    if np.any(correction):
+        # weights of ρ minus those of ρ = 0 on the union of their nodes (ρ's own first)
+        i0 = np.zeros(4, np.int64)
+        w0 = np.zeros(4)
+        d0 = np.zeros(4)
+        n0 = _axis(grids3, 0.0, cubic[3], i0, w0, d0)
+        for b in range(n0):
+            shared = False
+            for a in range(m[3]):
+                if idx[3, a] == i0[b]:
+                    w_alt[a] -= w0[b]
+                    shared = True
+            if not shared:
+                idx[3, m[3]] = i0[b]
+                w[3, m[3]] = dw[3, m[3]] = dw_alt[m[3]] = 0.0
+                w_alt[m[3]] = -w0[b]
+                m[3] += 1
+    _offsets(values, idx, m)
+    _accumulate(values.reshape(-1), idx, w, dw, m, channels, correction, w_alt, dw_alt, out, grads)
 
 
 _FINE_CUBIC = np.array([True, True, True, False, False])
@@ -295,31 +340,20 @@ def lookup_kernel(fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s, f
         grads[2, c] = 0.0
     fine5 = fine.reshape(fine.shape[0], fine.shape[1], fine.shape[2], 1, fine.shape[3], fine.shape[4])
     forward = np.empty(channels.size, np.int64)
-    backward = np.empty(channels.size, np.int64)
+    backward = np.zeros(channels.size, np.bool_)
     n_fw = 0
-    n_bw = 0
-    for c in channels:
-        if c == K_MINUS_RE or c == K_MINUS_IM or c == R_MINUS_RE or c == R_MINUS_IM:
-            backward[n_bw] = c
-            n_bw += 1
-        else:
+    for i in range(channels.size):
+        c = channels[i]
+        backward[i] = c == K_MINUS_RE or c == K_MINUS_IM or c == R_MINUS_RE or c == R_MINUS_IM
+        if not backward[i]:
             forward[n_fw] = c
             n_fw += 1
     forward = forward[:n_fw]
-    backward = backward[:n_bw]
     x = np.array([f, temp, u, 0.0, s])
-    _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, x, forward, out, grads)
-    xc = np.array([f, temp, u, rho, s])
-    _interp5(coarse, c_f, c_t, c_u, c_rho, c_s, _COARSE_CUBIC, xc, channels, out, grads)
-    if n_fw > 0:
-        base = np.zeros(n_out)
-        g_base = np.zeros((3, n_out))
-        x0 = np.array([f, temp, u, 0.0, s])
-        _interp5(coarse, c_f, c_t, c_u, c_rho, c_s, _COARSE_CUBIC, x0, forward, base, g_base)
-        for c in forward:
-            out[c] -= base[c]
-            grads[0, c] -= g_base[0, c]
-            grads[2, c] -= g_base[2, c]
+    _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, x, forward, out, grads, np.zeros(n_fw, np.bool_))
+    # the standing-wave correction of the forward channels and the backward channels, in one pass
+    x[3] = rho
+    _interp5(coarse, c_f, c_t, c_u, c_rho, c_s, _COARSE_CUBIC, x, channels, out, grads, ~backward)
     lo, hi = f_s[0], f_s[f_s.size - 1]
     if s < lo or s > hi:
         # friction keeps growing with the sliding speed: continue it with the slope at the end
@@ -329,9 +363,11 @@ def lookup_kernel(fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s, f
         far = np.zeros(n_out)
         g_tmp = np.zeros((3, n_out))
         one = np.array([LOSS_FRICTION])
-        _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, temp, u, 0.0, edge]), one, near, g_tmp)
-        _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, temp, u, 0.0, inner]), one, far,
-                 g_tmp)
+        plain = np.zeros(1, np.bool_)
+        _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, temp, u, 0.0, edge]), one, near, g_tmp,
+                 plain)
+        _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, temp, u, 0.0, inner]), one, far, g_tmp,
+                 plain)
         for c in channels:
             if c == LOSS_FRICTION:
                 slope = (near[c] - far[c]) / (edge - inner)
@@ -463,9 +499,14 @@ def _coarse_slice(args):
 
 
 def _run(func, tasks, workers, progress, done, total):
+    """Map ``func`` over ``tasks`` in ``workers`` processes, in order, reporting progress.
+
+    Workers are spawned, not forked: a fork would copy the caller's threads' locks (a ROS node's executor)
+    and its open files, among them the cache lock, which an orphaned worker would then hold forever.
+    """
     results = []
     if workers > 1:
-        with ProcessPoolExecutor(workers) as pool:
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
             for res in pool.map(func, tasks):
                 results.append(res)
                 done += 1

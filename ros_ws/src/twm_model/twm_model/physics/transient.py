@@ -181,6 +181,18 @@ def _wave_jacobian(a_major, a_minor, k_major, k_minor, grads, rho, s, crest, sig
         jac[4, col] = grads[0, 4] * du[col] + grads[1, 4] * drho[col] + grads[2, 4] * ds[col]
 
 
+def _basis():
+    """Real 5x5 forms of Z = T a (Z_c = a+ + a-, Z_s = -i a+ + i a-) and a = T⁻¹ Z, Ω passed through."""
+    t = np.zeros((5, 5))
+    minus_i, plus_i = np.array([[0.0, 1.0], [-1.0, 0.0]]), np.array([[0.0, -1.0], [1.0, 0.0]])
+    t[:4, :4] = np.block([[np.eye(2), np.eye(2)], [minus_i, plus_i]])
+    t[4, 4] = 1.0
+    return t, np.linalg.inv(t)
+
+
+_T5, _TI5 = _basis()
+
+
 @jit
 def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, jac, channels):
     """Map lookup for the present wave and speed.
@@ -242,19 +254,10 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
         for i in range(5):
             for j in range(5):
                 ja[order[i], order[j]] = jw[i, j]
-        t = np.zeros((5, 5))  # Z = T a: Z_c = a+ + a-, Z_s = -i a+ + i a-
-        _real(1.0 + 0j, t, 0, 0)
-        _real(1.0 + 0j, t, 0, 2)
-        _real(-1j, t, 2, 0)
-        _real(1j, t, 2, 2)
-        t[4, 4] = 1.0
-        ti = np.zeros((5, 5))  # a = T⁻¹ Z: a± = (Z_c ± i Z_s)/2
-        _real(0.5 + 0j, ti, 0, 0)
-        _real(0.5j, ti, 0, 2)
-        _real(0.5 + 0j, ti, 2, 0)
-        _real(-0.5j, ti, 2, 2)
-        ti[4, 4] = 1.0
-        jz = t @ ja @ ti
+        work = np.empty((5, 5))
+        jz = np.empty((5, 5))
+        _matmul(_T5, ja, work)
+        _matmul(work, _TI5, jz)
         for i in range(5):
             for j in range(5):
                 jac[i, j] = jz[i, j]
@@ -287,6 +290,23 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
     if forward:
         return k_major, k_minor, torque, d_torque
     return k_minor, k_major, torque, d_torque
+
+
+@jit
+def _times_c(c, jf, detune, jg, js):
+    """J_ZZ = R(c) (J_F + detune) and J_ZΩ = R(c) dF/dΩ, R(c) the real form of multiplying each of the two
+    complex rows by c."""
+    for k in range(2):
+        r, i = 2 * k, 2 * k + 1
+        for j in range(5):
+            x_re = jf[r, j] + (detune[r, j] if j < 4 else 0.0)
+            x_im = jf[i, j] + (detune[i, j] if j < 4 else 0.0)
+            y_re = c.real * x_re - c.imag * x_im
+            y_im = c.imag * x_re + c.real * x_im
+            if j < 4:
+                jg[r, j], jg[i, j] = y_re, y_im
+            else:
+                js[r], js[i] = y_re, y_im
 
 
 _TORQUE_ONLY = np.array([opmap.TORQUE])
@@ -324,9 +344,8 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     detune = np.zeros((4, 4))
     _real(omega * omega - lam[0], detune, 0, 0)
     _real(omega * omega - lam[1], detune, 2, 2)
-    rc = np.zeros((4, 4))
-    _real(c, rc, 0, 0)
-    _real(c, rc, 2, 2)
+    jg = np.empty((4, 4))
+    js = np.empty(4)
     z_new = np.empty(2, np.complex128)
     total = n_steps * dt
     elapsed = 0.0
@@ -347,8 +366,7 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         g_c = c * (q[0] + p * zc + r * zs + (omega * omega - lam[0]) * zc)
         g_s_ = c * (q[1] - r * zc + p * zs + (omega * omega - lam[1]) * zs)
         # J_ZZ = R(c) (J_F + diag(R(ω² - λ_c), R(ω² - λ_s))), J_ZΩ = R(c) dF/dΩ
-        jg = rc @ (jf[:4, :4] + detune)
-        js = rc @ np.ascontiguousarray(jf[:4, 4])
+        _times_c(c, jf, detune, jg, js)
         for i in range(7):
             for j in range(7):
                 big[i, j] = 0.0
