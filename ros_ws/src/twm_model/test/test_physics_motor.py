@@ -155,3 +155,42 @@ def test_drive_level_scales_coupling_and_capacitance():
     assert hi.stator.cp[0].real / lo.stator.cp[0].real == pytest.approx(1340 / 1260, rel=0.02)
     assert abs(hi.stator.theta[0, 0]) / abs(lo.stator.theta[0, 0]) == pytest.approx(108 / 107, rel=2e-3)
     assert hi.stator.lam == pytest.approx(lo.stator.lam, rel=1e-9)  # c^E independent of field
+
+
+# --------------------------------------------------------------------------------------------------
+# k_eff (Table 3.4), a constraint of fit_geometry
+# --------------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", ["mock_shinsei", "one_sided", "two_sided", "usr60"])
+def test_keff_against_table_3_4_within_the_tooth_stiffness_tolerance(name):
+    from twm_model.physics.fit_geometry import keff_constraint
+
+    c = keff_constraint(load_preset(name))
+    assert c["ok"], c
+    assert 0.0 < c["tol"] < 0.12  # |b|/2 + spread + rotation: bounded, not a blank cheque
+    if name != "usr60":  # the fitted stators sit on their bias-corrected targets
+        assert c["model"] == pytest.approx(c["target"], rel=0.01)
+
+
+def test_keff_definition_reduces_to_the_single_mode_formula_for_an_ideal_pair():
+    from dataclasses import replace
+
+    from twm_model.physics.fit_geometry import keff_pct
+
+    p = load_preset("mock_shinsei")
+    ideal = replace(p, stator_modal=replace(p.stator_modal, delta_f=0.0, mode_rotation=0.0))
+    s = build_motor(ideal, drive_voltage=0.0, temperature=293.15).stator
+    th, lam, cp = s.theta[0, 0].real, s.lam[0].real, s.cp[0].real
+    assert keff_pct(ideal)[0] == pytest.approx(100 * math.sqrt(th**2 / (lam * cp + th**2)), rel=1e-6)
+    # a rotated, split pair: the array dominated by the higher mode is the one Table 3.4 reports
+    ka, kb = keff_pct(p)
+    assert 0 < min(ka, kb) < max(ka, kb) < keff_pct(ideal)[0]
+
+
+def test_neglected_tooth_stiffness_raises_the_mock_keff_and_barely_moves_the_symmetric():
+    from twm_model.physics.fit_geometry import tooth_stiffness_bias
+
+    mock = tooth_stiffness_bias(load_preset("mock_shinsei"), 39.742 / 38.975)
+    sym = tooth_stiffness_bias(load_preset("one_sided"), 29.134 / 28.935)
+    assert 0.0 < mock["df_pct"] <= 1.97 + 1e-6 and 0.0 < sym["df_pct"] <= 0.69 + 1e-3
+    assert mock["b"] > 0.05  # the wide trapezoidal teeth over the piezo: radial stiffening helps coupling
+    assert abs(sym["b"]) < 0.02  # blocky teeth outside the rings

@@ -17,6 +17,10 @@ rayleigh_ritz:
   n_in_plane: 10
 
 stator:
+  # The one_sided.yaml stator, shared by the one- and two-sided motors (3.1.4).
+  # The earlier estimate (4.0 mm wide teeth, piezo 24.2-33.6 mm) read k_eff 6.7/6.6 % against the measured
+  # 7.67/7.89 % (Table 3.4): the piezo rings sat too far from the rim ("away from the radius of maximum
+  # deflection", 3.1.3). With 2.55 mm x 2.0 mm ("blocky", 5.3.1) teeth the rings reach 35.0 mm.
   rr_inner_m: 0.0120             # clamp radius: outer step of the "multi-stepped" hub (judgement; the hub
                                  # is at a common node of the B0,n modes, 3.1.3)
   segments:
@@ -25,40 +29,40 @@ stator:
       r_out_m: 0.0120
       layers:
         - {material: phosphor_bronze_544, z_bottom_m: -0.0030, z_top_m: 0.0030}
-    - name: web                  # thinner step between hub and plate (judgement)
-      r_in_m: 0.0120
-      r_out_m: 0.024232
+    - name: web                  # thinner step between hub and plate (judgement, 2 mm; 1-3 mm would move
+      r_in_m: 0.0120             # f_R-R by < 1 %, as the hub's "relatively insensitive" B0,n modes of 3.1.3,
+      r_out_m: 0.026331          # but k_eff by +2/-4 %; the clamp radius 10-14 mm: < 0.1 %)
       layers:
         - {material: phosphor_bronze_544, z_bottom_m: -0.0010, z_top_m: 0.0010}
-    - name: plate_piezo          # plate thickness 3.340 mm fitted to Table 5.4 f_R-R (28.935 kHz)
-      r_in_m: 0.024232           # piezo inner radius fitted to the Table 3.4 capacitances
-      r_out_m: 0.033592          # piezo outer radius = tooth inner radius - 20 mil gap (3.1.6)
+    - name: plate_piezo          # plate thickness 3.013 mm fitted to Table 5.4 f_R-R (28.935 kHz)
+      r_in_m: 0.026331           # piezo inner radius fitted to the Table 3.4 capacitances
+      r_out_m: 0.035044          # piezo outer radius = tooth inner radius - 20 mil gap (3.1.6)
       layers:
-        - {material: phosphor_bronze_544, z_bottom_m: -0.00167, z_top_m: 0.00167}
-        - {material: pzt4, z_bottom_m: -0.00217, z_top_m: -0.00167, piezo_ring: lower}   # 0.5 mm (3.1.3)
-        - {material: pzt4, z_bottom_m: 0.00167, z_top_m: 0.00217, piezo_ring: upper}
+        - {material: phosphor_bronze_544, z_bottom_m: -0.0015065, z_top_m: 0.0015065}
+        - {material: pzt4, z_bottom_m: -0.0020065, z_top_m: -0.0015065, piezo_ring: lower}   # 0.5 mm (3.1.3)
+        - {material: pzt4, z_bottom_m: 0.0015065, z_top_m: 0.0020065, piezo_ring: upper}
     - name: plate_teeth
-      r_in_m: 0.033592
+      r_in_m: 0.035044
       r_out_m: 0.0381            # 3 in diameter (3.1.3)
       layers:
-        - {material: phosphor_bronze_544, z_bottom_m: -0.00167, z_top_m: 0.00167}
+        - {material: phosphor_bronze_544, z_bottom_m: -0.0015065, z_top_m: 0.0015065}
   teeth:
     - count: 72                  # rectangular, "blocky" teeth at the outer radius, both faces (3.1.3, 5.3.1)
       material: phosphor_bronze_544
-      z_base_m: 0.00167
-      z_tip_m: 0.00367           # height 2.0 mm (judgement)
-      r_base_in_m: 0.0341        # radial width 4.0 mm (judgement, ~1.27 x the USR60 tip width)
-      r_base_out_m: 0.0381
-      r_tip_in_m: 0.0341
+      z_base_m: 0.0015065
+      z_tip_m: 0.0035065         # height 2.0 mm (judgement)
+      r_base_in_m: 0.035552      # radial width 2.548 mm fitted to the Table 3.4 k_eff (one- and two-sided): it
+      r_base_out_m: 0.0381       # places the piezo rings, which end 20 mil inside the teeth (3.1.6)
+      r_tip_in_m: 0.035552
       r_tip_out_m: 0.0381
       slit_width_m: 0.0008       # judgement (~25 % of the 3.2 mm pitch)
     - count: 72
       material: phosphor_bronze_544
-      z_base_m: -0.00167
-      z_tip_m: -0.00367
-      r_base_in_m: 0.0341
+      z_base_m: -0.0015065
+      z_tip_m: -0.0035065
+      r_base_in_m: 0.035552
       r_base_out_m: 0.0381
-      r_tip_in_m: 0.0341
+      r_tip_in_m: 0.035552
       r_tip_out_m: 0.0381
       slit_width_m: 0.0008
   piezo_rings:
@@ -150,7 +154,7 @@ default_rotor: "0.170"
 
 contact:
   preload_n: 258.0               # 58 lb (3.1.3)
-  r_in_m: 0.0355477              # overlap of tooth tips and polymer ring
+  r_in_m: 0.035552               # overlap of tooth tips and polymer ring (= the teeth)
   r_out_m: 0.0378
   polymer_temperature_offset_k: 10.0
 

@@ -17,7 +17,8 @@ rayleigh_ritz:
 
 stator:
   # The USR60 stator has "identical geometry and dimensions" to the mock Shinsei (3.1.2): every dimension
-  # below is shared with mock_shinsei.yaml and was fitted there (PZT-4, Table 5.4 f_R-R, Table 3.4 C).
+  # below is shared with mock_shinsei.yaml and was fitted there (PZT-4: Table 5.4 f_R-R, Table 3.4 C, k_eff);
+  # this stator's own Table 3.4 C and k_eff are checks (N-61 constants are supplier ratios, 3.3.1).
   rr_inner_m: 0.0100             # clamp radius = flange inner radius at the hub (judgement: hub radius ~1/3 of b)
   segments:
     - name: hub                  # thick centre hub bolted to the housing (3.1.1); rigid, mass/plot only
@@ -25,27 +26,28 @@ stator:
       r_out_m: 0.0100
       layers:
         - {material: phosphor_bronze_544, z_bottom_m: -0.0030, z_top_m: 0.0030}
-    - name: flange               # thin flange: supports the ring, not in its bending (3.1.1)
-      r_in_m: 0.0100
-      r_out_m: 0.018546            # = ring inner radius (fitted, see ring)
+    - name: flange               # thin flange: supports the ring, "does not significantly contribute to" its
+      r_in_m: 0.0100             # bending (3.1.1): f_R-R and k_eff change < 0.2 % for 0.5-1.6 mm
+      r_out_m: 0.018567          # = ring inner radius (fitted, see ring)
       layers:                    # flush with the ring's flat underside, 0.8 mm thick (judgement)
-        - {material: phosphor_bronze_544, z_bottom_m: -0.0012805, z_top_m: -0.0004805}
-    - name: ring                 # thick outer ring; thickness 2.561 mm fitted to Table 5.4 f_R-R (mock stator)
-      r_in_m: 0.018546            # = piezo inner radius, fitted to the mock's Table 3.4 capacitance
+        - {material: phosphor_bronze_544, z_bottom_m: -0.001223, z_top_m: -0.000423}
+    - name: ring                 # thick outer ring; thickness 2.446 mm fitted to Table 5.4 f_R-R (mock stator)
+      r_in_m: 0.018567           # = piezo inner radius, fitted to the mock's Table 3.4 capacitance
       r_out_m: 0.0300            # 60 mm diameter (3.1.1)
       layers:
-        - {material: phosphor_bronze_544, z_bottom_m: -0.0012805, z_top_m: 0.0012805}
-        # single 0.5 mm ring bonded below the teeth to the outer edge (3.1.1); its inner radius fitted to the
-        # Table 3.4 capacitance of the mock Shinsei (same geometry, PZT-4)
-        - {material: nepec_n61, z_bottom_m: -0.0017805, z_top_m: -0.0012805, piezo_ring: main}
+        - {material: phosphor_bronze_544, z_bottom_m: -0.001223, z_top_m: 0.001223}
+        # single 0.5 mm ring bonded "directly beneath the teeth", "extending to the edge" (3.1.1, 3.1.3); its
+        # inner radius fitted to the Table 3.4 capacitance of the mock Shinsei (same geometry, PZT-4)
+        - {material: nepec_n61, z_bottom_m: -0.001723, z_top_m: -0.001223, piezo_ring: main}
   teeth:
     - count: 72                  # 3.1.1
       material: phosphor_bronze_544
-      z_base_m: 0.0012805
-      z_tip_m: 0.0032805          # tooth height 2.0 mm (judgement; trapezoid "extends the height", 3.1.1)
-      r_base_in_m: 0.018546       # trapezoidal radial section: base spans the ring over the piezo ...
+      z_base_m: 0.001223
+      z_tip_m: 0.002962          # tooth height 1.739 mm: the tooth mass, fitted to the mock's Table 3.4 k_eff
+                                 # (target corrected for the neglected tooth stiffness, see fit_geometry)
+      r_base_in_m: 0.018567      # trapezoidal radial section (3.1.1): base spans the ring over the piezo ...
       r_base_out_m: 0.0300
-      r_tip_in_m: 0.0270         # ... tip narrower, contact width ~3 mm (judgement)
+      r_tip_in_m: 0.0270         # ... tip narrower, 3 mm (judgement; wider than the 1.62 mm rotor lip it carries)
       r_tip_out_m: 0.0300
       slit_width_m: 0.0006       # slits between the 72 teeth (judgement: ~25 % of the 2.6 mm pitch)
   piezo_rings:
