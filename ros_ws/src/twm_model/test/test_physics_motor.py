@@ -158,7 +158,7 @@ def test_drive_level_scales_coupling_and_capacitance():
 
 
 # --------------------------------------------------------------------------------------------------
-# k_eff (Table 3.4), a constraint of fit_geometry
+# k_eff (Table 3.4) and the rotor's lip-dominated B0,9 mode (3.1.5), constraints of fit_geometry
 # --------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("name", ["mock_shinsei", "one_sided", "two_sided", "usr60"])
 def test_keff_against_table_3_4_within_the_tooth_stiffness_tolerance(name):
@@ -194,3 +194,28 @@ def test_neglected_tooth_stiffness_raises_the_mock_keff_and_barely_moves_the_sym
     assert 0.0 < mock["df_pct"] <= 1.97 + 1e-6 and 0.0 < sym["df_pct"] <= 0.69 + 1e-3
     assert mock["b"] > 0.05  # the wide trapezoidal teeth over the piezo: radial stiffening helps coupling
     assert abs(sym["b"]) < 0.02  # blocky teeth outside the rings
+
+
+@pytest.mark.parametrize("name", ["usr60", "mock_shinsei", "one_sided", "two_sided"])
+def test_every_rotor_b09_mode_is_lip_dominated(name):
+    from twm_model.physics.fit_geometry import flange_bulge, lip_flange_ratio
+
+    p = load_preset(name)
+    for k in p.rotor_keys:
+        pr = p.with_rotor(k)
+        assert flange_bulge(pr) <= 1.0 + 1e-3, k  # no flange maximum above the lip (3.1.5)
+        assert lip_flange_ratio(pr) > 1.0, k
+
+
+def test_rotor_flange_is_the_thinnest_lip_dominated_one():
+    # fit_geometry's criterion: 0.1 mm thinner (lip width refitted to f_R-R) and the tallest rotor's flange bulges
+    from twm_model.physics import fit_geometry as fg
+
+    data = fg.raw("usr60")
+    fl = fg._seg(data, "rotor", "outer_flange")["layers"][0]
+    t_f = fl["z_top_m"] - fl["z_bottom_m"]
+    fg.set_rotor_flange(data, t_f - fg.FLANGE_STEP)
+    target = table_5_4()[("mock_shinsei", "rotor_0.125")]["f_rayleigh_ritz_khz"] * 1e3
+    w = fg._fit_lip_width(data, "usr60", {"0.125": target})
+    fg.set_rotor_lip_width(data, w)
+    assert fg.flange_bulge(fg._parse(data, "usr60", rotor="0.135")) > 1.01

@@ -72,38 +72,43 @@ rotor:
   # USR60 rotor (3.1.1, 3.1.5): aluminium; thick outer lip (narrower than tall), thin flange, intermediate
   # ridge where the Belleville preload acts, thick hub. Only the upper lip height changes across the
   # array; the lower lip (below the flange) is held constant (3.1.5). z = 0: flange mid-plane.
+  # The B0,9 mode is lip-dominated ("predominantly influenced by the geometry of the thick outer ring ... lip",
+  # 3.1.5): the flange is the thinnest (0.1 mm steps) for which the deflection of every rotor of the array
+  # rises all the way to the lip instead of peaking inside the flange (1.1 mm: the 0.135 in rotor's flange
+  # bulges 4 % above the lip; 1.0 mm, the earlier estimate: 14 %).
   temp_coeff_per_k: -3.0e-4      # -0.3 % per 10 K (5.3.2)
   lip_segment: lip
   polymer:
     thickness_m: 1.778e-4        # lapped to 7 mil "to match ... the nominal Shinsei USR60 rotor" (3.1.6)
-    r_in_m: 0.028065             # trimmed to the lip (3.1.6)
+    r_in_m: 0.0281811            # trimmed to the lip (3.1.6)
     r_out_m: 0.0298
   segments:
     - name: hub
       r_in_m: 0.0040
       r_out_m: 0.0090
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0005, z_top_m: 0.0040}
+        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0040}
     - name: inner_flange
       r_in_m: 0.0090
       r_out_m: 0.0170
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0005, z_top_m: 0.0005}
-    - name: ridge                # preload ridge (3.1.1)
+        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0006}
+    - name: ridge                # preload ridge (3.1.1), "near the node" (3.1.5): W 6-12 % of the lip's
       r_in_m: 0.0170
       r_out_m: 0.0190
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0005, z_top_m: 0.0020}
-    - name: outer_flange
+        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0020}
+    - name: outer_flange         # 1.2 mm: thinnest lip-dominated flange (see above)
       r_in_m: 0.0190
-      r_out_m: 0.028065
+      r_out_m: 0.0281811
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0005, z_top_m: 0.0005}
+        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0006}
     - name: lip                  # z_top = z_bottom + lip height of each rotor
-      r_in_m: 0.028065          # lip radial width 1.735 mm fitted to Table 5.4 f_R-R(0.125) = 59.402 kHz
-      r_out_m: 0.0298
+      r_in_m: 0.0281811          # lip radial width 1.619 mm fitted to Table 5.4 f_R-R(0.125) = 59.402 kHz
+      r_out_m: 0.0298            # 0.2 mm inside the stator rim (judgement)
       material: aluminium_6061
-      z_bottom_m: -0.0010        # lower lip height below the flange (fixed across the array, 3.1.5)
+      z_bottom_m: -0.0011        # lower lip 0.5 mm below the flange underside (judgement; fixed across the array,
+                                 # 3.1.5)
 
 rotors:
   # the USR60 array's 0.125 in rotor (4.2); same rotor geometry as usr60.yaml
@@ -120,7 +125,7 @@ default_rotor: "0.125"
 
 contact:
   preload_n: 160.0               # 36 lb (3.1.3, 4.0)
-  r_in_m: 0.028065               # overlap of tooth tips and polymer ring
+  r_in_m: 0.0281811              # overlap of tooth tips and polymer ring (= the lip)
   r_out_m: 0.0298
   polymer_temperature_offset_k: 10.0   # polymer assumed 10 K above the motor (40 C at 30 C, 5.2)
 

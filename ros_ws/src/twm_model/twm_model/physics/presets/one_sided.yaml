@@ -87,38 +87,42 @@ stator:
 rotor:
   # "the Shinsei rotor was loosely scaled up" (3.1.5): outer lip, thin flange, thick inner hub (3.1.3);
   # the lip and flange are shared with the two-sided rotors, the hub differs.
+  # Lip-dominated B0,9 mode (3.1.5): the flange is the thinnest (0.1 mm steps) for which the deflection of
+  # every prototype rotor (one-sided 0.150-0.180 in, two-sided 0.170-0.190 in) rises all the way to the lip
+  # (1.6 mm: the 0.190 in rotor's flange bulges 3 % above the lip; 1.2 mm, the earlier estimate: 60 %).
+  # Check of the scaling: flange 1.7 / 1.2 mm, lip 1.91 / 1.62 mm against the USR60 rotor.
   temp_coeff_per_k: -3.0e-4
   lip_segment: lip
   polymer:
     thickness_m: 1.778e-4        # 7 mil (3.1.6)
-    r_in_m: 0.0355477            # trimmed to the lip (3.1.6)
+    r_in_m: 0.0358903            # trimmed to the lip (3.1.6)
     r_out_m: 0.0378
   segments:
     - name: hub
       r_in_m: 0.0050
       r_out_m: 0.0115
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0050}
+        - {material: aluminium_6061, z_bottom_m: -0.00085, z_top_m: 0.0050}
     - name: inner_flange
       r_in_m: 0.0115
       r_out_m: 0.0215
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0006}
+        - {material: aluminium_6061, z_bottom_m: -0.00085, z_top_m: 0.00085}
     - name: ridge
       r_in_m: 0.0215
       r_out_m: 0.0240
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0025}
-    - name: outer_flange
+        - {material: aluminium_6061, z_bottom_m: -0.00085, z_top_m: 0.0025}
+    - name: outer_flange         # 1.7 mm: thinnest lip-dominated flange (see above)
       r_in_m: 0.0240
-      r_out_m: 0.0355477
+      r_out_m: 0.0358903
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0006}
+        - {material: aluminium_6061, z_bottom_m: -0.00085, z_top_m: 0.00085}
     - name: lip
-      r_in_m: 0.0355477         # lip radial width 2.252 mm: least squares on the one-sided Table 5.4 f_R-R
-      r_out_m: 0.0378
+      r_in_m: 0.0358903          # lip radial width 1.910 mm: least squares on the one-sided Table 5.4 f_R-R
+      r_out_m: 0.0378            # 0.3 mm inside the stator rim (judgement)
       material: aluminium_6061
-      z_bottom_m: -0.0013
+      z_bottom_m: -0.00155       # lower lip 0.7 mm below the flange underside (judgement, ~1.27 x USR60's)
 
 rotors:
   # f_ideal: Table 5.4 (= FEM of Table 3.3 x 0.997); f_rr_thesis: Table 5.4, the fitting targets
@@ -162,7 +166,7 @@ default_rotor: "0.170"
 
 contact:
   preload_n: 258.0               # 58 lb (3.1.3)
-  r_in_m: 0.035552               # overlap of tooth tips and polymer ring (= the teeth)
+  r_in_m: 0.0358903              # overlap of tooth tips and polymer ring (= the lip)
   r_out_m: 0.0378
   polymer_temperature_offset_k: 10.0
 

@@ -87,39 +87,42 @@ stator:
 rotor:
   # "the Shinsei rotor was loosely scaled up" (3.1.5): outer lip, thin flange, thick inner hub (3.1.3);
   # identical to the one-sided rotors "except for a slightly larger inner diameter and a minor ridge on the
-  # inner hub" (3.1.4): hub inner radius fitted to Table 5.4 f_R-R(0.170) = 50.255 kHz.
+  # inner hub" (3.1.4): lip and flange (thickness from the lip-dominance criterion over both arrays, width from
+  # the one-sided rows) are those of one_sided.yaml. The hub is a judgement; the two-sided f_R-R(0.170) row
+  # (+1.5 % above the one-sided one in Table 5.4) is a residual check: a hub change cannot move a lip-dominated
+  # mode by that much in this model.
   temp_coeff_per_k: -3.0e-4
   lip_segment: lip
   polymer:
     thickness_m: 1.778e-4        # 7 mil (3.1.6)
-    r_in_m: 0.0355477            # trimmed to the lip (3.1.6)
+    r_in_m: 0.0358903            # trimmed to the lip (3.1.6)
     r_out_m: 0.0378
   segments:
     - name: hub                  # larger bore for brush access (judgement 8 mm radius; the thesis gives none)
       r_in_m: 0.0080
       r_out_m: 0.0115
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0050}
+        - {material: aluminium_6061, z_bottom_m: -0.00085, z_top_m: 0.0050}
     - name: inner_flange
       r_in_m: 0.0115
       r_out_m: 0.0215
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0006}
+        - {material: aluminium_6061, z_bottom_m: -0.00085, z_top_m: 0.00085}
     - name: ridge
       r_in_m: 0.0215
       r_out_m: 0.0240
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0025}
-    - name: outer_flange
+        - {material: aluminium_6061, z_bottom_m: -0.00085, z_top_m: 0.0025}
+    - name: outer_flange         # 1.7 mm: thinnest lip-dominated flange (see above)
       r_in_m: 0.0240
-      r_out_m: 0.0355477
+      r_out_m: 0.0358903
       layers:
-        - {material: aluminium_6061, z_bottom_m: -0.0006, z_top_m: 0.0006}
+        - {material: aluminium_6061, z_bottom_m: -0.00085, z_top_m: 0.00085}
     - name: lip
-      r_in_m: 0.0355477         # lip radial width 2.252 mm: least squares on the one-sided Table 5.4 f_R-R
-      r_out_m: 0.0378
+      r_in_m: 0.0358903          # lip radial width 1.910 mm: least squares on the one-sided Table 5.4 f_R-R
+      r_out_m: 0.0378            # 0.3 mm inside the stator rim (judgement)
       material: aluminium_6061
-      z_bottom_m: -0.0013
+      z_bottom_m: -0.00155       # lower lip 0.7 mm below the flange underside (judgement, ~1.27 x USR60's)
 
 rotors:
   # f_ideal: Table 5.4 / Table 3.3 FEM x 0.997 (5.3.2)
@@ -154,7 +157,7 @@ default_rotor: "0.170"
 
 contact:
   preload_n: 258.0               # 58 lb (3.1.3)
-  r_in_m: 0.035552               # overlap of tooth tips and polymer ring (= the teeth)
+  r_in_m: 0.0358903              # overlap of tooth tips and polymer ring (= the lip)
   r_out_m: 0.0378
   polymer_temperature_offset_k: 10.0
 
