@@ -20,6 +20,7 @@
   <exec_depend>twm_msgs</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
   <test_depend>python3-catkin-pkg</test_depend>
   <test_depend>ament_index_python</test_depend>
 

@@ -358,6 +358,7 @@ class Driver:
 
         # -- fault detection ------------------------------------------------------------------------------------
         warn = Fault.NONE
+        open_cond = False
         if cfg.sensor_electrode:
             open_cond = checking and (not raw_ok or m.sensor_amplitude < p.sensor_open_ratio * max(v_mean, 1e-9))
             if self.db_sensor.update(open_cond, dt):
@@ -476,13 +477,16 @@ class Driver:
             phase_shift = wrap(ph_f - self.phase_ref) if math.isfinite(self.phase_ref) and math.isfinite(ph_f) else NAN
 
             # pull-out watch (sensor-to-drive gain collapse while the frequency goes down or holds)
+            # (an implausibly low reading is the sensor-open check's, not a pull-out: a pulled-out stator still
+            # vibrates on the lower branch)
             if (cfg.sensor_electrode and self.run in (Run.SWEEP, Run.TRACK, Run.RECOVER) and math.isfinite(raw_gain)
-                    and self.dwell >= START_DWELL_S):
+                    and self.dwell >= START_DWELL_S and not open_cond):
                 f_po = self.pullout.update(t, raw_gain, prev.frequency)
                 if f_po is not None:
                     self._on_pullout(t, f_po, temperature, notes)
 
-            if self.run in (Run.SWEEP, Run.RECOVER):
+            hold = open_cond  # an implausible sensor reading: hold the frequency while the sensor check decides
+            if self.run in (Run.SWEEP, Run.RECOVER) and not hold:
                 target_v = min(v_work, self.stage.v_max)
                 if self.stage.amplitude >= 0.98 * target_v - 1e-9:
                     self.dwell += dt
@@ -515,7 +519,7 @@ class Driver:
                             self.target_unreached = True
                     if done:
                         self._enter_track(tracking, speed_mode, a_f, self.stage.amplitude)
-            elif self.run is Run.TRACK:
+            elif self.run is Run.TRACK and not hold:
                 max_step = fc.slew_hz_per_s * dt
                 if speed_mode is SpeedMode.VIA_FREQUENCY:
                     self.pi_f.kp, self.pi_f.ki = sl.kp_frequency_hz, sl.ki_frequency_hz
