@@ -6,7 +6,10 @@ temperature. Solving it takes milliseconds, so it is computed once per motor pre
 (:mod:`.wave_contact`: the contact AFT with the rotor and its height in equilibrium) and interpolated
 (numba) at run time. Coordinates:
 
-* drive frequency f [Hz] and rotor/polymer temperature T [K],
+* drive frequency f [Hz] and rotor/polymer temperature T [K], the latter through the coordinate
+  x(T) = (T - 20 °C)/20 K - log10 a_T(T)/2 (:func:`temperature_coordinate`), on whose uniform grid the nodes
+  crowd where the polymer's shift factor a_T (3.3.3) moves fastest: its moduli fall fivefold from 20 to
+  40 °C and are piecewise power laws in a_T, so the response is smooth in x but not in T,
 * forward amplitude A = |a₊| [m kg^½] of the dominant stator wave, as u = ln A,
 * standing-wave ratio ρ = |a₋|/|a₊| ∈ [0, 1],
 * speed ratio s = Ω/Ω_c(A, f), Ω_c the speed matching the crest velocity of the dominant wave (s ≈ 1 at no
@@ -40,7 +43,7 @@ from .nonideal_wave import WaveGrid
 from .presets import load_preset, preset_mapping
 
 #: Bump when the map's content or meaning changes, to invalidate cached maps.
-MAP_VERSION = 3
+MAP_VERSION = 4
 
 # Output channels of the map.
 (K_PLUS_RE, K_PLUS_IM, K_MINUS_RE, K_MINUS_IM, TORQUE, R_PLUS_RE, R_PLUS_IM, R_MINUS_RE, R_MINUS_IM, HEIGHT,
@@ -62,13 +65,15 @@ class MapSpec:
     frequency_points : int
         Fine-table drive frequencies, uniform from just below the stator resonance (0.98 f_ideal, or the
         band's low end if higher) to the band's top.
-    temperature : tuple of float
-        Fine-table rotor/polymer temperatures [K], uniformly spaced.
+    temperature_range : tuple of float
+        Rotor/polymer temperatures [K] of both tables, end points.
+    temperature_points : int
+        Fine-table temperatures, uniform in the coordinate x(T) of :func:`temperature_coordinate`.
     amplitude_points, amplitude_span : int, float
         Forward amplitudes, log-uniform from A_max / span to A_max (A_max from :func:`_amplitude_max`).
     speed_ratio : tuple of float
         Speed ratios, dense where the contact goes from slip to stick and back.
-    coarse_frequency_points, coarse_temperature, coarse_amplitude_points : int, tuple, int
+    coarse_frequency_points, coarse_temperature_points, coarse_amplitude_points : int
         Axes of the coarse (standing-wave) table.
     rho : tuple of float
         Standing-wave ratios of the coarse table (0 first).
@@ -81,14 +86,15 @@ class MapSpec:
         Time steps per period of the fine table's contact march.
     """
 
-    frequency_points: int = 10
-    temperature: tuple = (293.15, 303.15, 313.15, 323.15, 333.15, 343.15, 353.15, 363.15, 373.15)
-    amplitude_points: int = 24
+    frequency_points: int = 12
+    temperature_range: tuple = (293.15, 373.15)
+    temperature_points: int = 12
+    amplitude_points: int = 36
     amplitude_span: float = 300.0
     speed_ratio: tuple = (-1.0, -0.3, 0.0, 0.25, 0.45, 0.6, 0.7, 0.78, 0.85, 0.9, 0.94, 0.97, 1.0, 1.03, 1.06, 1.1,
                           1.15, 1.2, 1.27, 1.35, 1.5, 1.75, 2.2, 3.0)
     coarse_frequency_points: int = 4
-    coarse_temperature: tuple = (298.15, 323.15, 348.15)
+    coarse_temperature_points: int = 3
     coarse_amplitude_points: int = 12
     rho: tuple = (0.0, 0.15, 0.3, 0.45, 0.6, 0.8, 1.0)
     coarse_speed_ratio: tuple = (-1.0, 0.0, 0.3, 0.5, 0.65, 0.8, 0.9, 0.97, 1.03, 1.1, 1.2, 1.35, 1.6, 2.2, 3.0)
@@ -109,7 +115,12 @@ class OperatingMap:
     ideal : bool
         Linear tables with degenerate, aligned modes (True) or the preset's split and rotation (False).
     frequency, temperature, amplitude, speed_ratio : ndarray
-        Fine-table axes [Hz, K, m kg^½, -].
+        Fine-table axes [Hz, K, m kg^½, -]; the temperatures are uniform in x(T).
+    temperature_x, coarse_temperature_x : ndarray
+        The fine and coarse temperature axes in the coordinate x (uniform: the interpolation axes).
+    x_table : ndarray, shape (2, n)
+        Temperatures [K] (0.5 K apart, at every kink of the measured shift factors) and their x, for the
+        kernel's conversion (exact: x is piecewise linear there, smooth elsewhere).
     fine : ndarray, shape (n_f, n_T, n_A, n_s, N_OUT)
         Pure traveling wave (backward channels NaN).
     coarse_frequency, coarse_temperature, coarse_amplitude, rho, coarse_speed_ratio : ndarray
@@ -139,11 +150,13 @@ class OperatingMap:
     ideal: bool
     frequency: np.ndarray
     temperature: np.ndarray
+    temperature_x: np.ndarray
     amplitude: np.ndarray
     speed_ratio: np.ndarray
     fine: np.ndarray
     coarse_frequency: np.ndarray
     coarse_temperature: np.ndarray
+    coarse_temperature_x: np.ndarray
     coarse_amplitude: np.ndarray
     rho: np.ndarray
     coarse_speed_ratio: np.ndarray
@@ -155,6 +168,7 @@ class OperatingMap:
     theta_sensor: np.ndarray
     c_sensor: np.ndarray
     lam_r: np.ndarray
+    x_table: np.ndarray
     constants: dict
 
     def crest_speed(self, amplitude, frequency):
@@ -164,9 +178,10 @@ class OperatingMap:
     def kernel_arrays(self):
         """The arrays :func:`lookup_kernel` takes, contiguous, with ln A axes."""
         c = np.ascontiguousarray
-        return (c(self.fine), c(self.frequency), c(self.temperature), c(np.log(self.amplitude)),
-                c(self.speed_ratio), c(self.coarse), c(self.coarse_frequency), c(self.coarse_temperature),
-                c(np.log(self.coarse_amplitude)), c(self.rho), c(self.coarse_speed_ratio))
+        return (c(self.fine), c(self.frequency), c(self.temperature_x), c(np.log(self.amplitude)),
+                c(self.speed_ratio), c(self.coarse), c(self.coarse_frequency), c(self.coarse_temperature_x),
+                c(np.log(self.coarse_amplitude)), c(self.rho), c(self.coarse_speed_ratio), c(self.x_table[0]),
+                c(self.x_table[1]))
 
     def lookup(self, frequency, temperature, amplitude, rho, speed_ratio):
         """Interpolated channels (N_OUT,) and their derivatives along ln A, ρ and s, shape (3, N_OUT)."""
@@ -324,14 +339,23 @@ _RHO0 = np.zeros(1)
 
 
 @jit
-def lookup_kernel(fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s, f, temp, u, rho, s, channels, out,
-                  grads):
+def x_of_temperature(t_table, x_table, temperature):
+    """The map coordinate x of a temperature [K], from the conversion table (linear; clamped at its ends)."""
+    i, w = _bracket(t_table, temperature)
+    return (1.0 - w) * x_table[i] + w * x_table[i + 1]
+
+
+@jit
+def lookup_kernel(fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t_table, x_table, f, temp, u, rho, s,
+                  channels, out, grads):
     """Map value at (f, T, u = ln A, ρ, s): fine(ρ = 0) + coarse(ρ) - coarse(0), the backward-wave channels
-    from the coarse table alone (module docstring). ``grads`` (3, N_OUT): d/du, d/dρ, d/ds.
+    from the coarse table alone (module docstring); T [K] enters as x(T). ``grads`` (3, N_OUT): d/du, d/dρ,
+    d/ds.
 
     Beyond the speed-ratio ends the response is held (full slip), except the friction loss, which is
     continued linearly in s (it grows with the sliding speed).
     """
+    xt = x_of_temperature(t_table, x_table, temp)
     n_out = out.size
     for c in range(n_out):
         out[c] = 0.0
@@ -349,11 +373,11 @@ def lookup_kernel(fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s, f
             forward[n_fw] = c
             n_fw += 1
     forward = forward[:n_fw]
-    x = np.array([f, temp, u, 0.0, s])
-    _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, x, forward, out, grads, np.zeros(n_fw, np.bool_))
+    x = np.array([f, xt, u, 0.0, s])
+    _interp5(fine5, f_f, f_x, f_u, _RHO0, f_s, _FINE_CUBIC, x, forward, out, grads, np.zeros(n_fw, np.bool_))
     # the standing-wave correction of the forward channels and the backward channels, in one pass
     x[3] = rho
-    _interp5(coarse, c_f, c_t, c_u, c_rho, c_s, _COARSE_CUBIC, x, channels, out, grads, ~backward)
+    _interp5(coarse, c_f, c_x, c_u, c_rho, c_s, _COARSE_CUBIC, x, channels, out, grads, ~backward)
     lo, hi = f_s[0], f_s[f_s.size - 1]
     if s < lo or s > hi:
         # friction keeps growing with the sliding speed: continue it with the slope at the end
@@ -364,9 +388,9 @@ def lookup_kernel(fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s, f
         g_tmp = np.zeros((3, n_out))
         one = np.array([LOSS_FRICTION])
         plain = np.zeros(1, np.bool_)
-        _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, temp, u, 0.0, edge]), one, near, g_tmp,
+        _interp5(fine5, f_f, f_x, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, xt, u, 0.0, edge]), one, near, g_tmp,
                  plain)
-        _interp5(fine5, f_f, f_t, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, temp, u, 0.0, inner]), one, far, g_tmp,
+        _interp5(fine5, f_f, f_x, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, xt, u, 0.0, inner]), one, far, g_tmp,
                  plain)
         for c in channels:
             if c == LOSS_FRICTION:
@@ -376,6 +400,26 @@ def lookup_kernel(fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s, f
 
 # ----------------------------------------------------------------------------------------------------------
 # building
+
+
+def temperature_coordinate(polymer, temperature):
+    """x(T) = (T - 293.15 K)/20 K - log10 a_T(T)/2: the map's temperature axis (module docstring); increasing.
+
+    Parameters
+    ----------
+    polymer : materials.ViscoelasticPolymer
+    temperature : float or array_like
+        [K]
+    """
+    t = np.asarray(temperature, float)
+    log_shift = np.vectorize(polymer.log_shift)(t)
+    return (t - 293.15) / 20.0 - 0.5 * log_shift
+
+
+def temperature_table(polymer, lo=250.15, hi=450.15, step=0.5):
+    """(T [K], x(T)) at ``step`` K from ``lo`` — on every measured shift temperature (x.15 K, 2.5 K apart)."""
+    t = np.arange(lo, hi + step / 2, step)
+    return np.array([t, temperature_coordinate(polymer, t)])
 
 
 def _preset_digest(preset, rotor, ideal, spec):
@@ -536,10 +580,14 @@ def build_contact(preset, rotor=None, spec=MapSpec(), workers=None, progress=Non
     f_res = float(np.sqrt(ref.stator.lam.real.mean()) / (2.0 * np.pi))
     f_lo, f_hi = max(ref.drive_band[0], 0.98 * f_res), ref.drive_band[1]
     frequency = np.linspace(f_lo, f_hi, spec.frequency_points)
-    temperature = np.asarray(spec.temperature, float)
+    x_table = temperature_table(ref.contact.polymer)
+    x_range = np.interp(spec.temperature_range, *x_table)
+    temperature_x_ = np.linspace(*x_range, spec.temperature_points)
+    temperature = np.interp(temperature_x_, x_table[1], x_table[0])
     amplitudes = a_max * np.geomspace(1.0 / spec.amplitude_span, 1.0, spec.amplitude_points)
     c_frequency = np.linspace(f_lo, f_hi, spec.coarse_frequency_points)
-    c_temperature = np.asarray(spec.coarse_temperature, float)
+    c_temperature_x = np.linspace(*x_range, spec.coarse_temperature_points)
+    c_temperature = np.interp(c_temperature_x, x_table[1], x_table[0])
     c_amplitudes = a_max * np.geomspace(1.0 / spec.amplitude_span, 1.0, spec.coarse_amplitude_points)
     fine_tasks = [(preset, rotor, spec, f, t, tuple(amplitudes)) for f in frequency for t in temperature]
     coarse_tasks = [(preset, rotor, spec, f, t, tuple(c_amplitudes)) for f in c_frequency for t in c_temperature]
@@ -560,11 +608,12 @@ def build_contact(preset, rotor=None, spec=MapSpec(), workers=None, progress=Non
         "lowest_stable_hz": ref.lowest_stable_hz, "two_sided": bool(ref.two_sided),
     }
     return {
-        "frequency": frequency, "temperature": temperature, "amplitude": amplitudes,
+        "frequency": frequency, "temperature": temperature, "temperature_x": temperature_x_, "amplitude": amplitudes,
         "speed_ratio": np.asarray(spec.speed_ratio, float),
         "fine": np.array(fine_res).reshape(frequency.size, temperature.size, amplitudes.size,
                                            len(spec.speed_ratio), N_OUT),
-        "coarse_frequency": c_frequency, "coarse_temperature": c_temperature, "coarse_amplitude": c_amplitudes,
+        "coarse_frequency": c_frequency, "coarse_temperature": c_temperature, "coarse_temperature_x": c_temperature_x,
+        "coarse_amplitude": c_amplitudes, "x_table": x_table,
         "rho": np.asarray(spec.rho, float), "coarse_speed_ratio": np.asarray(spec.coarse_speed_ratio, float),
         "coarse": np.array(coarse_res).reshape(c_frequency.size, c_temperature.size, c_amplitudes.size,
                                                len(spec.rho), len(spec.coarse_speed_ratio), N_OUT),

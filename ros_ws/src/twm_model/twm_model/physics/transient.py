@@ -27,6 +27,8 @@ Voltage harmonics and the contact's higher harmonics are not part of the transie
 non-ideal solver has them); the fundamental of a non-ideal wave is.
 """
 
+import cmath
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -215,16 +217,17 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
     # forward-dominant frame of the map: the forward wave drives toward -θ (s > 0 when motoring)
     sign = 1.0 if forward else -1.0
     s = -sign * speed / crest
-    fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s = maps
-    lookup_kernel(fine, f_f, f_t, f_u, f_s, coarse, c_f, c_t, c_u, c_rho, c_s, freq, temp_r, np.log(amp), rho, s,
-                  channels, res, grads)
+    fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t_table, x_table = maps
+    lookup_kernel(fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t_table, x_table, freq, temp_r,
+                  np.log(amp), rho, s, channels, res, grads)
     torque = sign * res[opmap.TORQUE]
     d_torque = -grads[2, opmap.TORQUE] / crest  # dτ/dΩ = sign · dτ/ds · (-sign / Ω_c)
     k_major = res[opmap.K_PLUS_RE] + 1j * res[opmap.K_PLUS_IM]
     k_minor = res[opmap.K_MINUS_RE] + 1j * res[opmap.K_MINUS_IM]
     clamped = 0.0
-    if major > np.exp(f_u[f_u.size - 1]) or freq < f_f[0] or freq > f_f[f_f.size - 1] or temp_r < f_t[0] \
-            or temp_r > f_t[f_t.size - 1]:
+    x_r = opmap.x_of_temperature(t_table, x_table, temp_r)
+    if major > np.exp(f_u[f_u.size - 1]) or freq < f_f[0] or freq > f_f[f_f.size - 1] or x_r < f_x[0] \
+            or x_r > f_x[f_x.size - 1]:
         clamped = 1.0
     weight = 1.0
     if major < a_min:  # below the map: blend toward plain sliding friction
@@ -597,6 +600,23 @@ class MotorSimulator:
     def electrical(self):
         """Electrical quantities: voltages, currents (2.74), sensor voltage (2.61), powers [SI, complex]."""
         return self._electrical
+
+    def terminals(self):
+        """What electronics measure at the terminals (ElectricalFeedback): sensor-electrode amplitude [V peak]
+        and phase [rad], phase currents [A peak] and phases, all relative to phase A's voltage, and the real
+        input power [W]. Without a sensor electrode its amplitude and phase are NaN."""
+        e = self._electrical
+        va = complex(e["voltage"][0])
+        to_a = cmath.exp(-1j * cmath.phase(va)) if va != 0 else 1.0
+        sensor, (ia, ib) = e["sensor"], (complex(c) for c in e["current"])
+        return {
+            "sensor_available": sensor is not None,
+            "sensor_amplitude": abs(sensor) if sensor is not None else math.nan,
+            "sensor_phase": cmath.phase(sensor * to_a) if sensor is not None else math.nan,
+            "current_amplitude_a": abs(ia), "current_phase_a": cmath.phase(ia * to_a),
+            "current_amplitude_b": abs(ib), "current_phase_b": cmath.phase(ib * to_a),
+            "input_power": float(e["input_power"]),
+        }
 
     def losses(self):
         """Loss breakdown [W] at the present state (:class:`~.performance.Losses`)."""
