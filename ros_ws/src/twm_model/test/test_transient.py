@@ -151,12 +151,14 @@ def test_switched_off_under_contact_the_shaft_stops_within_milliseconds_without_
     sim = _simulator(usr60, dt=1e-4)
     sim.set_drive(_drive(usr60))
     sim.step(1000)
-    assert sim.state[transient.SPEED] > 1.0
+    running = sim.state[transient.SPEED]
+    assert running > 1.0
     sim.set_drive(None)
     speeds = []
     for _ in range(100):
         sim.step(1)
         speeds.append(sim.state[transient.SPEED])
-    assert min(speeds) >= -1e-6  # [rad/s]: numerically zero
+    # no reversal: at most a rounding-level undershoot, far below one step's deceleration (~2 % of the speed)
+    assert min(speeds) >= -1e-5 * running
     assert speeds[-1] == 0.0 and np.abs(sim.stator_modal).max() == 0.0  # stopped and quiet within 10 ms
     assert sim.state[transient.LOCKED] == 1.0

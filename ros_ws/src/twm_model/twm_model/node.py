@@ -18,6 +18,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.signals import SignalHandlerOptions, install_signal_handlers
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, Temperature
 from std_msgs.msg import Float64
@@ -83,6 +84,8 @@ class MotorModelNode(Node):
         self.declare_parameter("step_sync", True, d(description="stepping: wait for a DriveCommand stamped "
                                                                 "at the current time"))
         self.declare_parameter("step_sync_timeout", 10.0, d(description="stepping: wall-clock wait [s]"))
+        self.declare_parameter("peer_timeout", 30.0, d(description="stepping with step_sync: wall-clock wait at "
+                                                                  "t = 0 for the commanding peer [s]"))
         self.declare_parameter("duration", 0.0, d(description="stepping: stop after this long [s]; 0: never"))
 
         self._warned = {}
@@ -118,7 +121,7 @@ class MotorModelNode(Node):
         self.pub_joint = self.create_publisher(JointState, "joint_states", 10)
         self.pub_temp = self.create_publisher(Temperature, "temperature", 10)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(DriveCommand, "drive_command", self._on_command, 10)
+        self.sub_command = self.create_subscription(DriveCommand, "drive_command", self._on_command, 10)
         self.create_subscription(Float64, "load_torque", self._on_load_torque, 10)
         self.create_service(Reset, "reset", self._on_reset)
         self.create_service(SetLoad, "set_load", self._on_set_load)
@@ -292,6 +295,8 @@ class MotorModelNode(Node):
         sync_timeout = p("step_sync_timeout").value
         period_ns = int(round(self.period * 1e9))
         last_applied_ns = None
+        if sync:
+            self._wait_for_peer(p("peer_timeout").value)
         while rclpy.ok():
             t = self.sim_ns
             self.pub_clock.publish(Clock(clock=self._time_msg(t)))
@@ -324,6 +329,23 @@ class MotorModelNode(Node):
                     self._timeout()
                 self.sim.step(self.steps_per_period)
             self.sim_ns = t + period_ns
+
+    def _wait_for_peer(self, timeout):
+        """Hold t = 0 until a DriveCommand publisher and an ElectricalFeedback subscriber are matched.
+
+        Without this the first outputs go out before discovery has finished and the lockstep starts with
+        timeouts on a busy machine. After ``timeout`` [s] of wall-clock time it warns and starts anyway.
+        """
+        deadline = time.monotonic() + timeout
+        while rclpy.ok():
+            if (self.pub_feedback.get_subscription_count() > 0
+                    and self.count_publishers(self.sub_command.topic_name) > 0):
+                return
+            if time.monotonic() > deadline:
+                self.get_logger().warn(f"no commanding peer on {self.sub_command.topic_name} after {timeout:.3g} s:"
+                                       " stepping without one")
+                return
+            time.sleep(0.01)
 
     # ---- outputs --------------------------------------------------------------------------------------
     def _time_msg(self, ns):
@@ -385,17 +407,8 @@ class MotorModelNode(Node):
 
         fb = ElectricalFeedback()
         fb.header.stamp = stamp
-        va = e["voltage"][0]
-        ref = np.angle(va) if abs(va) > 0 else 0.0
-        sensor = e["sensor"]
-        fb.sensor_available = sensor is not None
-        fb.sensor_amplitude = float(abs(sensor)) if sensor is not None else float("nan")
-        fb.sensor_phase = float(np.angle(sensor * np.exp(-1j * ref))) if sensor is not None else float("nan")
-        cur = e["current"]
-        fb.current_amplitude_a, fb.current_amplitude_b = float(abs(cur[0])), float(abs(cur[1]))
-        fb.current_phase_a = float(np.angle(cur[0] * np.exp(-1j * ref)))
-        fb.current_phase_b = float(np.angle(cur[1] * np.exp(-1j * ref)))
-        fb.input_power = float(e["input_power"])
+        for name, value in sim.terminals().items():
+            setattr(fb, name, value)
         self.pub_feedback.publish(fb)
 
         js = JointState()
@@ -442,29 +455,45 @@ class MotorModelNode(Node):
 
 def main(argv=None):
     """Console script ``twm_model``."""
-    rclpy.init(args=argv)
+    # Python's own SIGINT handling while the map may be built (minutes): Ctrl-C stops the build; rclpy's
+    # handlers (a clean shutdown of the spinning node) from then on
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     try:
         node = MotorModelNode()
     except (PresetError, ValueError, FileNotFoundError) as exc:
         print(f"twm_model: {exc}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
+    except KeyboardInterrupt:
+        rclpy.try_shutdown()
+        return 130
+    install_signal_handlers(SignalHandlerOptions.ALL)
     executor = rclpy.executors.SingleThreadedExecutor()
     executor.add_node(node)
+    spinner = None
     try:
-        if node.mode == "stepping":
-            spinner = threading.Thread(target=executor.spin, daemon=True)
+        if node.mode == "stepping":  # callbacks in a thread, the stepping loop here
+            spinner = threading.Thread(target=_spin, args=(executor,), daemon=True)
             spinner.start()
             node.run_stepping()
-            executor.shutdown()
         else:
             executor.spin()
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         pass
     finally:
+        executor.shutdown()
+        if spinner is not None:
+            spinner.join(5.0)
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _spin(executor):
+    try:
+        executor.spin()
+    except rclpy.executors.ExternalShutdownException:  # SIGINT/SIGTERM: the stepping loop ends too
+        pass
 
 
 if __name__ == "__main__":
