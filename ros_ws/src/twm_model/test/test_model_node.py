@@ -3,6 +3,7 @@ answers each ElectricalFeedback with a DriveCommand stamped like it (the lockste
 
 import math
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -80,7 +81,7 @@ def graph(tmp_path):
     def output():
         return (tmp_path / f"model{len(procs) - 1}.log").read_text()
 
-    peer.start, peer.spin_until = start, spin_until
+    peer.start, peer.spin_until, peer.procs = start, spin_until, procs
     yield peer
     for p in procs:
         p.terminate()
@@ -176,3 +177,11 @@ def test_joint_state_velocity_is_the_derivative_of_position(graph):
     mid = 0.5 * (vel[1:] + vel[:-1])
     assert np.allclose(np.diff(pos) / np.diff(t), mid, rtol=1e-3, atol=1e-6)
     assert vel[-1] > 1.0
+
+
+def test_ctrl_c_stops_a_stepping_run_cleanly(graph):
+    """SIGINT while the stepping loop publishes: exit status 0, no traceback."""
+    graph.start(step_sync=False, duration=1000.0)
+    graph.spin_until(lambda: graph.sim_time() >= 0.5)
+    graph.procs[-1].send_signal(signal.SIGINT)
+    assert graph.procs[-1].wait(20) == 0

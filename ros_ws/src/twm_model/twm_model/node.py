@@ -480,6 +480,10 @@ def main(argv=None):
             executor.spin()
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         pass
+    except Exception:
+        if rclpy.ok():
+            raise
+        # SIGINT/SIGTERM shut the context down while the stepping loop was publishing: a clean stop
     finally:
         executor.shutdown()
         if spinner is not None:
