@@ -100,4 +100,3 @@ protection:
   min_check_voltage_fraction: 0.3
   reversal_speed_rad_s: 0.5
   reversal_max_wait_s: 0.3
-  feedback_timeout_s: 0.2

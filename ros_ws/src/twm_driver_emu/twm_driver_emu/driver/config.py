@@ -115,7 +115,6 @@ class ProtectionConfig:
     min_check_voltage_fraction: float = 0.3  # sensor/phase checks need drive above this x voltage_peak
     reversal_speed_rad_s: float = 0.5  # encoder: reversal waits for |speed| below this at zero output
     reversal_max_wait_s: float = 0.3  # ... or at most this long [s]
-    feedback_timeout_s: float = 0.2  # the node turns the output off without feedback for this long [s]
 
 
 @dataclass(frozen=True)
