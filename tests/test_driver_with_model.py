@@ -1,0 +1,381 @@
+"""The emulated driver against the motor model: real twm_driver and twm_model nodes, separate processes, FastDDS.
+
+The model runs in stepping mode, the driver with use_sim_time and command_sync, this process is the upstream
+(tests/driver_model_graph.py): runs are deterministic and as fast as the machine allows. Every test uses the
+USR60 with the 0.115 in rotor (the rotor of the thesis's Figure 3.41), so one operating-point map serves all.
+
+Measured values that the README quotes are printed (pytest -s) and attached as user properties.
+"""
+
+import math
+import statistics
+
+import pytest
+from driver_model_graph import Graph
+
+from twm_msgs.msg import DriverCommand, DriverStatus, MotorState
+from twm_msgs.srv import InjectFault
+
+pytestmark = [pytest.mark.ros, pytest.mark.timeout(1200)]
+
+ROTOR = "0.115"
+FIG_DURATION = 300.0  # s: the thesis opened the air valve at the five-minute mark
+# rad/s: a constant speed input (the thesis does not give the knob position); as the shipped fig3_41 scenarios.
+# Above ~17 rad/s (sensor amplitude > ~50 V) the model's rotor/contact dynamics oscillate at constant drive.
+SPEED_INPUT = 12.0
+AH = DriverCommand.TRACK_AMPLITUDE_HOLD
+FIXED = DriverCommand.TRACK_FIXED_FREQUENCY
+
+
+def make_graph(tmp_path, model=None, driver=None):
+    return Graph(model_params={"rotor": ROTOR, "ambient_temperature": 22.0, "cooling": "natural", **(model or {})},
+                 driver_params={"rotor": ROTOR, **(driver or {})}, log_dir=str(tmp_path))
+
+
+@pytest.fixture
+def graph_factory(tmp_path):
+    graphs = []
+
+    def make(**kw):
+        graphs.append(make_graph(tmp_path, **kw))
+        return graphs[-1]
+
+    yield make
+    for g in graphs:
+        g.close()
+
+
+def window(series, t0, t1):
+    return [s for s in series if t0 - 1e-9 <= s.t <= t1 + 1e-9]
+
+
+def mean(series, t0, t1, value):
+    return statistics.fmean(value(s) for s in window(series, t0, t1))
+
+
+def one_second_means(series, t0, t1, value):
+    out, t = [], t0
+    while t + 1.0 <= t1 + 1e-9:
+        out.append(mean(series, t, t + 1.0, value))
+        t += 1.0
+    return out
+
+
+def first(series, predicate, t0=-math.inf):
+    return next((s for s in series if s.t >= t0 - 1e-9 and predicate(s)), None)
+
+
+def enable(graph, tracking=AH, speed=SPEED_INPUT, speed_mode=DriverCommand.SPEED_OPEN_LOOP, **kw):
+    graph.set_command(enable=True, direction=1, speed_setpoint=speed, tracking_mode=tracking, speed_mode=speed_mode,
+                      **kw)
+
+
+# -- Figure 3.41: the uncooled warm-up, tracking against fixed frequency --------------------------------------
+
+
+@pytest.fixture(scope="module")
+def fig341_tracking(tmp_path_factory):
+    g = make_graph(tmp_path_factory.mktemp("fig341_tracking"))
+    try:
+        enable(g)
+        g.run(FIG_DURATION)
+        return g.series()
+    finally:
+        g.close()
+
+
+@pytest.fixture(scope="module")
+def fig341_fixed(tmp_path_factory, fig341_tracking):
+    """The same motor and speed input on the open-loop rack: fixed at the tracking run's start-up frequency."""
+    start = first(fig341_tracking, lambda s: s.status.state == DriverStatus.STATE_TRACKING)
+    f0 = mean(fig341_tracking, start.t + 2.0, start.t + 3.0, lambda s: s.drive.frequency)
+    g = make_graph(tmp_path_factory.mktemp("fig341_fixed"))
+    try:
+        enable(g, tracking=FIXED, fixed_frequency=f0)
+        g.run(FIG_DURATION)
+        return f0, g.series()
+    finally:
+        g.close()
+
+
+def fig341_summary(series, t_start):
+    """Start (10 s after t_start) and end (last 10 s) means of what Figure 3.41 shows, plus the sensor amplitude."""
+    t_end = series[-1].t
+    a, b = (t_start, t_start + 10.0), (t_end - 10.0, t_end)
+    out = {}
+    for name, value in (("temperature", lambda s: s.state.stator_temperature),
+                        ("frequency", lambda s: s.drive.frequency),
+                        ("resonance", lambda s: s.state.stator_resonance),
+                        ("sensor", lambda s: s.feedback.sensor_amplitude),
+                        ("speed", lambda s: s.state.speed),
+                        ("input_power", lambda s: s.feedback.input_power)):
+        out[name] = (mean(series, *a, value), mean(series, *b, value))
+    out["temperature"] = (series[0].state.stator_temperature, out["temperature"][1])
+    return out
+
+
+def test_fig3_41_warm_up_tracking_against_fixed_frequency(fig341_tracking, fig341_fixed, record_property):
+    start = first(fig341_tracking, lambda s: s.status.state == DriverStatus.STATE_TRACKING).t + 2.0
+    f0, fixed = fig341_fixed
+    trk = fig341_summary(fig341_tracking, start)
+    fix = fig341_summary(fixed, start)
+    lines = [f"Figure 3.41 (USR60, {ROTOR} in rotor, uncooled, 22 degC ambient, speed input {SPEED_INPUT} rad/s, "
+             f"{FIG_DURATION:.0f} s; start = means over t = {start:.1f}..{start + 10:.1f} s, end = last 10 s)"]
+    for name, unit in (("temperature", "degC"), ("frequency", "Hz"), ("resonance", "Hz"), ("sensor", "V"),
+                       ("speed", "rad/s"), ("input_power", "W")):
+        for label, d in (("tracking", trk), ("fixed", fix)):
+            a, b = d[name]
+            rel = f" ({100 * (b - a) / a:+.1f} %)" if name in ("sensor", "speed", "input_power") else ""
+            lines.append(f"  {name:12s} {label:8s} {a:10.2f} -> {b:10.2f} {unit:5s} change {b - a:+9.2f}{rel}")
+            record_property(f"fig341_{label}_{name}", f"{a:.4g} -> {b:.4g}")
+    print("\n".join(lines))
+
+    # both runs heat up ("nearly linear temperature rise ... no sign of stabilizing")
+    for d in (trk, fix):
+        assert d["temperature"][1] - d["temperature"][0] > 5.0
+    late = mean(fig341_tracking, FIG_DURATION - 60, FIG_DURATION, lambda s: s.state.stator_temperature)
+    mid = mean(fig341_tracking, FIG_DURATION / 2 - 30, FIG_DURATION / 2 + 30, lambda s: s.state.stator_temperature)
+    assert late - mid > 1.0  # still rising in the last minutes
+    # "matched by a similar fall in drive frequency": tracking follows the falling resonance, the rack does not
+    assert trk["resonance"][1] < trk["resonance"][0] - 50.0
+    assert trk["frequency"][1] - trk["frequency"][0] < 0.5 * (trk["resonance"][1] - trk["resonance"][0])
+    assert all(s.drive.frequency == pytest.approx(f0) for s in window(fixed, start, FIG_DURATION))
+    # tracking holds the sensor amplitude (1 s means) within 2 %; fixed frequency lets it fall
+    target = fig341_tracking[-1].status.sensor_amplitude_target
+    held = one_second_means(fig341_tracking, start, FIG_DURATION, lambda s: s.feedback.sensor_amplitude)
+    worst = max(abs(m / target - 1.0) for m in held)
+    record_property("fig341_sensor_hold_worst", f"{100 * worst:.2f} %")
+    print(f"  sensor amplitude 1-s means within {100 * worst:.2f} % of the target {target:.2f} V (tracking)")
+    assert worst < 0.02
+    assert fix["sensor"][1] < 0.95 * fix["sensor"][0]
+    # "even with frequency tracking, motor speed took a significant hit", but less than without
+    drop_trk = trk["speed"][0] - trk["speed"][1]
+    drop_fix = fix["speed"][0] - fix["speed"][1]
+    assert 0.0 < drop_trk < drop_fix
+    # neither run pulled out or faulted
+    for series in (fig341_tracking, fixed):
+        assert not any(s.status.state in (DriverStatus.STATE_PULLOUT_RECOVERY, DriverStatus.STATE_FAULT)
+                       for s in series)
+
+
+def test_startup_sweep_reaches_the_target_without_pullout(fig341_tracking):
+    series = fig341_tracking
+    assert series[0].drive.frequency == 44000.0
+    sweep = [s for s in series if s.status.state == DriverStatus.STATE_SWEEPING]
+    assert sweep and sweep[0].drive.frequency == 44000.0
+    freqs = [s.drive.frequency for s in sweep]
+    assert all(b <= a + 1e-9 for a, b in zip(freqs, freqs[1:], strict=False))  # down only
+    assert all(a - b <= 2000.0 * 0.01 + 1e-6 for a, b in zip(freqs, freqs[1:], strict=False))  # at the sweep rate
+    tracking = first(series, lambda s: s.status.state == DriverStatus.STATE_TRACKING)
+    assert tracking is not None and tracking.t < 5.0
+    target = tracking.status.sensor_amplitude_target
+    assert tracking.feedback.sensor_amplitude == pytest.approx(target, rel=0.05)
+    assert tracking.drive.frequency > tracking.status.frequency_floor
+    assert mean(series, tracking.t + 1.0, tracking.t + 2.0, lambda s: s.feedback.sensor_amplitude) == pytest.approx(
+        target, rel=0.02)
+    assert not any(s.status.fault_flags for s in series)
+    assert min(s.drive.frequency for s in series) > 40500.0 * (1 + 4e-4 * 8)  # never below the squeal floor
+
+
+# -- reversal ------------------------------------------------------------------------------------------------
+
+
+def test_reversal_ramps_through_zero_speed(graph_factory):
+    g = graph_factory(driver={"encoder": True})
+    enable(g)
+    g.run(8.0)
+    g.set_command(direction=-1)
+    g.run(18.0)
+    series = g.series()
+    before = mean(series, 6.0, 8.0, lambda s: s.state.speed)
+    rev = [s for s in series if s.status.state == DriverStatus.STATE_REVERSING]
+    assert rev and rev[0].t == pytest.approx(8.0, abs=0.02)
+    flip = first(series, lambda s: s.drive.phase_b < 0)
+    assert flip.drive.amplitude_a == 0.0 and flip.drive.amplitude_b == 0.0  # phase flipped at zero output
+    restart = first(series, lambda s: s.drive.amplitude_a > 0.0, flip.t)
+    assert abs(window(series, restart.t - 0.011, restart.t)[0].state.speed) < 1.0  # from (near) rest
+    assert all(abs(s.drive.frequency - rev[0].drive.frequency) < 1.0 for s in rev)  # frequency held
+    after = mean(series, 16.0, 18.0, lambda s: s.state.speed)
+    assert before > 0.5 * SPEED_INPUT and after == pytest.approx(-before, rel=0.1)  # running, then mirrored
+    assert series[-1].status.state == DriverStatus.STATE_TRACKING
+    assert series[-1].drive.phase_b == pytest.approx(-math.pi / 2)
+    assert not any(s.status.state == DriverStatus.STATE_PULLOUT_RECOVERY for s in series)
+
+
+# -- faults --------------------------------------------------------------------------------------------------
+
+
+def inject(fault, active=True, magnitude=0.0):
+    return lambda g: g.inject_fault(fault, active, magnitude)
+
+
+def test_sensor_disconnected_faults_instead_of_chasing_the_frequency(graph_factory):
+    g = graph_factory()
+    enable(g)
+    g.run(14.0, actions=[(6.0, inject(InjectFault.Request.SENSOR_DISCONNECTED)),
+                         (8.0, inject(InjectFault.Request.SENSOR_DISCONNECTED, False))])
+    series = g.series()
+    f_before = window(series, 5.99, 6.0)[-1].drive.frequency
+    fault = first(series, lambda s: s.status.state == DriverStatus.STATE_FAULT, 6.0)
+    assert fault.t - 6.0 <= 0.2
+    assert fault.status.fault_flags & DriverStatus.FAULT_SENSOR_DISCONNECTED
+    assert "sensor_disconnected" in fault.status.active_faults
+    assert min(s.drive.frequency for s in window(series, 6.0, fault.t)) >= f_before - 50.0
+    off = window(series, fault.t + 0.1, 7.99)
+    assert all(not s.drive.enable for s in off)
+    assert off[-1].state.solver_status == MotorState.SOLVER_UNPOWERED  # the motor sees the output off
+    assert not any(s.status.state == DriverStatus.STATE_PULLOUT_RECOVERY for s in series)
+    # reconnected: re-sweep and track again
+    assert first(series, lambda s: s.status.state == DriverStatus.STATE_SWEEPING, 8.0) is not None
+    assert series[-1].status.state == DriverStatus.STATE_TRACKING
+
+
+def test_sensor_noise_is_flagged_and_tracking_stays_stable(graph_factory):
+    g = graph_factory()
+    enable(g)
+    g.run(20.0, actions=[(6.0, inject(InjectFault.Request.SENSOR_NOISY, True, 3.0))])
+    series = g.series()
+    flagged = first(series, lambda s: s.status.fault_flags & DriverStatus.FAULT_SENSOR_NOISY, 6.0)
+    assert flagged is not None and flagged.t < 9.0
+    assert all(s.status.state == DriverStatus.STATE_TRACKING for s in window(series, 6.0, 20.0))
+    target = series[-1].status.sensor_amplitude_target
+    held = one_second_means(series, 8.0, 20.0, lambda s: s.feedback.sensor_amplitude)  # the true amplitude
+    assert max(abs(m / target - 1.0) for m in held) < 0.05
+    assert max(abs(s.status.sensor_amplitude - s.feedback.sensor_amplitude) for s in window(series, 8, 20)) > 2.0
+
+
+def test_supply_sag_limits_the_output_and_is_reported(graph_factory):
+    g = graph_factory()
+    enable(g)
+    g.run(14.0, actions=[(6.0, inject(InjectFault.Request.SUPPLY_SAG, True, 0.3))])
+    series = g.series()
+    before, after = window(series, 5.9, 5.99)[-1], series[-1]
+    assert before.status.supply_voltage > 23.0 and after.status.supply_voltage < 0.72 * 24.0
+    assert after.drive.amplitude_a <= 6.9 * after.status.supply_voltage + 1e-6
+    assert after.drive.amplitude_a < 0.8 * before.drive.amplitude_a
+    assert after.status.fault_flags & DriverStatus.FAULT_SUPPLY_SAG and "supply_sag" in after.status.active_faults
+    assert after.status.state == DriverStatus.STATE_TRACKING
+    # the amplitude hold compensates the lower drive by going closer to resonance
+    assert after.drive.frequency < before.drive.frequency - 20.0
+    target = after.status.sensor_amplitude_target
+    held = one_second_means(series, 10.0, 14.0, lambda s: s.feedback.sensor_amplitude)
+    assert max(abs(m / target - 1.0) for m in held) < 0.02
+
+
+def test_phase_lost_gives_a_standing_wave_and_is_detected(graph_factory):
+    g = graph_factory()
+    enable(g)
+    g.run(7.0, actions=[(6.0, inject(InjectFault.Request.PHASE_LOST, True, 1.0))])
+    series = g.series()
+    fault = first(series, lambda s: s.status.state == DriverStatus.STATE_FAULT, 6.0)
+    assert fault.t - 6.0 <= 0.2
+    assert fault.status.fault_flags & DriverStatus.FAULT_PHASE_LOST
+    lost = window(series, 6.0, fault.t - 0.01)
+    assert lost and all(s.drive.amplitude_b == 0.0 and s.drive.amplitude_a > 0.0 for s in lost)
+    assert max(s.state.standing_wave_ratio for s in lost) > 0.5  # one phase only: a standing wave
+    assert all(not s.drive.enable for s in window(series, fault.t, 7.0))
+
+
+def test_amplifier_fault_latches_until_cleared(graph_factory):
+    g = graph_factory()
+    enable(g)
+    g.run(15.0, actions=[(6.0, inject(InjectFault.Request.AMPLIFIER_FAULT)),
+                         (7.0, lambda g: g.set_command(enable=False)),
+                         (7.5, lambda g: g.set_command(enable=True)),
+                         (8.5, inject(InjectFault.Request.AMPLIFIER_FAULT, False))])
+    series = g.series()
+    assert all(s.status.state == DriverStatus.STATE_FAULT and not s.drive.enable
+               for s in window(series, 6.0, 6.99))
+    assert all(s.status.state == DriverStatus.STATE_FAULT for s in window(series, 7.5, 8.49))  # re-enable: no
+    assert all(s.status.fault_flags & DriverStatus.FAULT_AMPLIFIER for s in window(series, 7.5, 8.49))
+    assert first(series, lambda s: s.status.state == DriverStatus.STATE_SWEEPING, 8.5).t < 8.6
+    assert series[-1].status.state == DriverStatus.STATE_TRACKING
+
+
+# -- protections ---------------------------------------------------------------------------------------------
+
+
+def test_over_temperature_derates_then_shuts_down_and_restarts(graph_factory):
+    g = graph_factory(model={"ambient_temperature": 57.5},
+                      driver={"protection.temperature_warn_c": 57.8, "protection.temperature_limit_c": 58.6,
+                              "protection.temperature_hysteresis_k": 0.3})
+    enable(g)
+    g.run(90.0)
+    series = g.series()
+    derated = first(series, lambda s: s.status.state == DriverStatus.STATE_DERATED)
+    assert derated is not None and derated.status.motor_temperature > 57.8
+    assert derated.status.fault_flags & DriverStatus.FAULT_OVER_TEMPERATURE
+    full = first(series, lambda s: s.status.state == DriverStatus.STATE_TRACKING).status.sensor_amplitude_target
+    assert derated.status.sensor_amplitude_target < full
+    shut = first(series, lambda s: s.status.state == DriverStatus.STATE_FAULT)
+    assert shut is not None and shut.status.motor_temperature >= 58.6
+    assert "over_temperature" in shut.status.active_faults
+    restart = first(series, lambda s: s.status.state == DriverStatus.STATE_SWEEPING, shut.t)
+    assert restart is not None and restart.status.motor_temperature < 58.6 - 0.3
+    assert all(s.status.state == DriverStatus.STATE_FAULT and not s.drive.enable
+               for s in window(series, shut.t, restart.t - 0.01))
+    # the thermistor input is the model's temperature topic (the stator hub sensor)
+    assert derated.status.motor_temperature == pytest.approx(
+        window(series, derated.t - 0.011, derated.t)[0].state.stator_temperature, abs=0.05)
+
+
+def test_command_timeout_when_the_upstream_stops(graph_factory):
+    g = graph_factory(driver={"command_sync_timeout": 0.5})
+    enable(g)
+    g.run(6.0)
+    g.run(8.0, publish=False)  # the upstream is gone: the driver stops waiting for it after 0.5 s (wall)
+    series = g.series()
+    timeout = first(series, lambda s: s.status.state == DriverStatus.STATE_TIMEOUT)
+    assert timeout is not None and timeout.t == pytest.approx(6.5, abs=0.03)
+    assert all(not s.drive.enable for s in window(series, timeout.t, 8.0))
+    assert window(series, 7.9, 8.0)[-1].state.solver_status == MotorState.SOLVER_UNPOWERED
+
+
+# -- speed loop -------------------------------------------------------------------------------------------------
+
+
+def test_speed_loop_step_response(graph_factory, record_property):
+    g = graph_factory(driver={"encoder": True})
+    v1, v2 = 6.0, 12.0
+    enable(g, speed=v1, speed_mode=DriverCommand.SPEED_VIA_FREQUENCY)
+    g.run(8.0)
+    g.set_command(speed_setpoint=v2)
+    g.run(14.0)
+    series = g.series()
+    step = window(series, 8.0, 14.0)
+    v0 = mean(series, 7.0, 8.0, lambda s: s.state.speed)
+    assert v0 == pytest.approx(v1, rel=0.03)
+    lo, hi = v0 + 0.1 * (v2 - v0), v0 + 0.9 * (v2 - v0)
+    t10 = first(step, lambda s: s.state.speed >= lo).t
+    t90 = first(step, lambda s: s.state.speed >= hi).t
+    peak = max(s.state.speed for s in step)
+    overshoot = max(0.0, (peak - v2) / (v2 - v0))
+    settled = next(s.t for s in reversed(step) if abs(s.state.speed - v2) > 0.05 * v2) - 8.0
+    final = mean(series, 12.0, 14.0, lambda s: s.state.speed)
+    print(f"speed loop (via frequency) step {v0:.2f} -> {v2} rad/s: rise time 10-90 % {t90 - t10:.2f} s, "
+          f"overshoot {100 * overshoot:.1f} %, settling (5 %) {settled:.2f} s, final {final:.2f} rad/s")
+    record_property("speed_step_rise_time_s", f"{t90 - t10:.3f}")
+    record_property("speed_step_overshoot_pct", f"{100 * overshoot:.1f}")
+    assert t90 - t10 < 2.0
+    assert overshoot < 0.25
+    assert final == pytest.approx(v2, rel=0.03)
+    assert all(s.status.speed_mode == DriverCommand.SPEED_VIA_FREQUENCY for s in step)
+    assert all(s.drive.frequency >= s.status.frequency_floor - 1e-6 for s in step)
+
+
+# -- determinism -----------------------------------------------------------------------------------------------
+
+
+def test_same_inputs_same_drive_commands(graph_factory):
+    def once():
+        g = graph_factory()
+        enable(g)
+        g.run(4.0)
+        g.close()  # one graph at a time on this domain
+        return {s.t: (s.drive.frequency, s.drive.amplitude_a, s.drive.phase_b, s.feedback.sensor_amplitude)
+                for s in g.series()}
+
+    a, b = once(), once()
+    common = sorted(set(a) & set(b))  # this process may miss a graph's first messages (discovery)
+    assert len(common) > 390 and common[0] <= 0.05
+    assert [a[t] for t in common] == [b[t] for t in common]
