@@ -3,8 +3,9 @@
 * physics kernel: wall time per 1 kHz physics step of :class:`MotorSimulator`, in-process (median);
 * real time: the node in ``realtime`` mode at physics 1 kHz / publish 100 Hz with a peer answering each
   ElectricalFeedback like a driver: CPU time of the model process over wall time [% of one core];
-* headless stepping: the node in ``stepping`` mode (no lockstep peer): simulated time over wall time, and
-  the same with a lockstep peer (driver-like) at 100 Hz;
+* headless stepping: the node in ``stepping`` mode (no lockstep peer; a subscriber to feedback, temperature
+  and state, as a driver and a logger): simulated time over wall time at 100 Hz and at 10 Hz output, and at
+  100 Hz with a lockstep peer (driver-like);
 * memory: resident set size of the model process after 1 and after 10 simulated minutes of running.
 
 Ends with one JSON line. Targets: physics >= 1 kHz in real time using <= 25 % of one core; headless
@@ -26,6 +27,7 @@ os.environ.setdefault("ROS_LOG_DIR", tempfile.mkdtemp(prefix="twm-bench-"))
 
 import rclpy  # noqa: E402
 from rclpy.node import Node  # noqa: E402
+from sensor_msgs.msg import Temperature  # noqa: E402
 
 from twm_model.physics import opmap, transient  # noqa: E402
 from twm_model.physics.drive import Drive  # noqa: E402
@@ -59,7 +61,9 @@ class Peer(Node):
                                 phase_b=math.pi / 2)
         self.pub = self.create_publisher(DriveCommand, "/twm/drive_command", 10)
         self.sim_ns = -1
+        # what twm_driver listens to (feedback, the temperature sensor), and the ground truth for the clock
         self.create_subscription(ElectricalFeedback, "/twm/electrical_feedback", self._fb, 10)
+        self.create_subscription(Temperature, "/twm/temperature", lambda msg: None, 10)
         self.create_subscription(MotorState, "/twm/motor_state", self._state, 10)
 
     def _fb(self, msg):
@@ -110,11 +114,11 @@ def realtime_cpu(peer, seconds=20.0):
         proc.wait(10)
 
 
-def stepping_ratio(peer, sync, sim_seconds):
+def stepping_ratio(peer, sync, sim_seconds, publish_rate=100.0):
     peer.answer = sync
     peer.sim_ns = -1
     proc = start("mode:=stepping", f"step_sync:={'true' if sync else 'false'}", f"duration:={sim_seconds}",
-                 "physics_rate:=1000.0", "publish_rate:=100.0")
+                 "physics_rate:=1000.0", f"publish_rate:={publish_rate}")
     try:
         wait_for(peer, lambda: peer.sim_ns >= 0, 120.0)
         t0, s0 = time.monotonic(), peer.sim_ns
@@ -139,16 +143,19 @@ def main():
     peer = Peer(answer=True)
     cpu = realtime_cpu(peer)
     free_ratio, rss = stepping_ratio(peer, sync=False, sim_seconds=600.0)
+    slow_ratio, _ = stepping_ratio(peer, sync=False, sim_seconds=300.0, publish_rate=10.0)
     lock_ratio, _ = stepping_ratio(peer, sync=True, sim_seconds=30.0)
     peer.destroy_node()
     rclpy.shutdown()
     figures = {"physics_step_us": round(step_us, 1), "kernel_realtime_factor_1khz": round(1e3 / step_us, 1),
                "realtime_cpu_pct_1khz": round(cpu, 1), "stepping_realtime_factor": round(free_ratio, 1),
+               "stepping_realtime_factor_10hz_out": round(slow_ratio, 1),
                "stepping_lockstep_realtime_factor": round(lock_ratio, 1),
                "rss_mb_1min": round(rss.get(1, math.nan), 1), "rss_mb_10min": round(rss.get(10, math.nan), 1)}
     print(f"physics kernel (usr60, 1 kHz steps)        {step_us:8.1f} us per step ({1e3 / step_us:.0f}x real time)")
     print(f"node, real time, 1 kHz physics, 100 Hz out {cpu:8.1f} % of one core (target <= 25 %)")
     print(f"node, headless stepping, 100 Hz out        {free_ratio:8.1f} x real time (target >= 100x)")
+    print(f"node, headless stepping, 10 Hz out         {slow_ratio:8.1f} x real time")
     print(f"node, stepping in lockstep with a peer     {lock_ratio:8.1f} x real time")
     print(f"memory: RSS after 1 / 10 simulated minutes {figures['rss_mb_1min']} / {figures['rss_mb_10min']} MB")
     print(json.dumps(figures))

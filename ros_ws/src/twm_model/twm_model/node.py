@@ -403,23 +403,23 @@ class MotorModelNode(Node):
         msg.stator_temperature, msg.rotor_temperature, msg.housing_temperature = (float(t - KELVIN) for t in temps)
         msg.ambient_temperature = float(sim.thermal.ambient - KELVIN)
         msg.solver_status = self._status()
-        self.pub_state.publish(msg)
+        _send(self.pub_state, msg)
 
         fb = ElectricalFeedback()
         fb.header.stamp = stamp
         for name, value in sim.terminals().items():
             setattr(fb, name, value)
-        self.pub_feedback.publish(fb)
+        _send(self.pub_feedback, fb)
 
         js = JointState()
         js.header.stamp = stamp
         js.name, js.position, js.velocity, js.effort = [self.joint_name], [position], [speed], [msg.interface_torque]
-        self.pub_joint.publish(js)
+        _send(self.pub_joint, js)
         tm = Temperature()
         tm.header.stamp = stamp
         tm.header.frame_id = "stator_hub"
         tm.temperature, tm.variance = msg.stator_temperature, 0.0
-        self.pub_temp.publish(tm)
+        _send(self.pub_temp, tm)
         if ns >= self._next_diag_ns:
             self._publish_diagnostics(ns=ns, status=msg.solver_status)
 
@@ -491,6 +491,13 @@ def main(argv=None):
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
+
+
+def _send(publisher, msg):
+    """Publish unless nobody listens: converting a message for no subscriber costs tens of µs, per topic and
+    period, which is most of a headless stepping run's time."""
+    if publisher.get_subscription_count() > 0:
+        publisher.publish(msg)
 
 
 def _spin(executor):
