@@ -140,12 +140,18 @@ def main():
     opmap.load_or_build("usr60")  # build once before timing anything
     step_us = kernel_us()
     rclpy.init()
-    peer = Peer(answer=True)
-    cpu = realtime_cpu(peer)
-    free_ratio, rss = stepping_ratio(peer, sync=False, sim_seconds=600.0)
-    slow_ratio, _ = stepping_ratio(peer, sync=False, sim_seconds=300.0, publish_rate=10.0)
-    lock_ratio, _ = stepping_ratio(peer, sync=True, sim_seconds=30.0)
-    peer.destroy_node()
+
+    def fresh(measure, *args, **kwargs):  # a new peer per run: no stale messages of the previous model
+        peer = Peer(answer=True)
+        try:
+            return measure(peer, *args, **kwargs)
+        finally:
+            peer.destroy_node()
+
+    cpu = fresh(realtime_cpu)
+    free_ratio, rss = fresh(stepping_ratio, sync=False, sim_seconds=600.0)
+    slow_ratio, _ = fresh(stepping_ratio, sync=False, sim_seconds=300.0, publish_rate=10.0)
+    lock_ratio, _ = fresh(stepping_ratio, sync=True, sim_seconds=30.0)
     rclpy.shutdown()
     figures = {"physics_step_us": round(step_us, 1), "kernel_realtime_factor_1khz": round(1e3 / step_us, 1),
                "realtime_cpu_pct_1khz": round(cpu, 1), "stepping_realtime_factor": round(free_ratio, 1),
