@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: 1b8c73e078558fd4f710283a3f689ba77481d8340b4e22c37d9c6832d752a77f
+code_fingerprint: acc01e13e7b6d0ed12d39b6c456ca9d5fe2813f78f6c436f2bdcb082fb2bee0f
 duration_s: 6.0
-messages: 4229
-mcap_bytes: 355693
+messages: 4230
+mcap_bytes: 357117
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
