@@ -213,15 +213,54 @@ def torque_curve(motor, drive, torques, grid=DEFAULT_GRID):
     return points
 
 
-def phase_sweep(motor, amplitude, frequency, phases, load_torque=0.0, grid=DEFAULT_GRID):
+#: Phase [rad] of the near-standing-wave start a sweep restarts from when its branch folds.
+STANDING_START = np.deg2rad(5.0)
+
+
+def phase_sweep(motor, amplitude, frequency, phases, load_torque=0.0, grid=DEFAULT_GRID, max_halvings=6):
     """Steady states along a sweep of phase_b [rad] (continuation in phase), e.g. π/2 → 0 → -π/2.
 
-    The load opposes each drive's intended direction (:func:`drive_direction`).
+    Each phase starts from the last converged one; where that fails, the step is halved (up to
+    ``max_halvings`` times). Where the branch folds (the contact can hold a mostly traveling and a mostly
+    standing wave at the same drive: a hysteresis band in phase), the sweep restarts on the other branch:
+    from the ideal traveling wave (:func:`solve_path`), else from the near-standing side
+    (±:data:`STANDING_START`), walking to the phase from there. The load opposes each
+    drive's intended direction (:func:`drive_direction`).
     """
-    points, warm = [], None
+    def at(phi, warm):
+        return operating_point(motor, Drive(amplitude, amplitude, frequency, phi), load_torque, grid, warm=warm,
+                               fallback=warm is None)
+
+    points, warm, phi_warm = [], None, None
     for phi in phases:
-        op = operating_point(motor, Drive(amplitude, amplitude, frequency, phi), load_torque, grid, warm=warm)
+        op = at(phi, warm)
+        if not op.converged and warm is not None:
+            op = _walk(at, warm, phi_warm, phi, max_halvings)
+            if not op.converged:  # the traveling-wave side: from the ideal solution (solve_path)
+                op = at(phi, None)
+        if not op.converged:
+            near = float(np.copysign(STANDING_START, phi))
+            start = at(near, None)
+            if start.converged:
+                op = start if phi == near else _walk(at, start, near, phi, max_halvings)
+        if op.converged:
+            warm, phi_warm = op, phi
         points.append(op)
-        warm = op if op.converged else None
     return points
 
+
+def _walk(at, warm, phi0, phi1, max_halvings):
+    """Continue the converged point ``warm`` at phase phi0 to phi1 [rad] in steps halved on failure; returns
+    the point at phi1 (not converged if the steps got shorter than (phi1 - phi0) / 2^max_halvings)."""
+    step, phi, op = 0.5 * (phi1 - phi0), phi0, warm
+    while True:
+        target = phi1 if abs(phi1 - phi) <= abs(step) else phi + step
+        trial = at(target, op)
+        if trial.converged:
+            op, phi = trial, target
+            if target == phi1:
+                return trial
+        else:
+            step *= 0.5
+            if abs(step) < abs(phi1 - phi0) * 0.5**max_halvings:
+                return trial
