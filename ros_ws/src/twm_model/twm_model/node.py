@@ -139,9 +139,14 @@ class MotorModelNode(Node):
         if self.mode == "stepping":
             self.pub_clock = self.create_publisher(Clock, "/clock", 10)
             self.sim_ns = 0
+            self.paced = False
         else:
             self._last_tick_ns = self.get_clock().now().nanoseconds
-            self.create_timer(self.period, self._tick)
+            # on /clock an executor timer follows it; on the wall clock run_paced() sleeps in its own thread,
+            # which spares the executor a wake-up per period (a Python executor's wake-up costs ~0.5 ms)
+            self.paced = not self.get_parameter("use_sim_time").value
+            if not self.paced:
+                self.create_timer(self.period, self._tick)
 
     # ---- inputs ---------------------------------------------------------------------------------------
     def _warn(self, text, every=1.0):
@@ -275,6 +280,20 @@ class MotorModelNode(Node):
                 self._timeout()
             self.sim.step(min(n, 10 * self.steps_per_period))  # after a stall of the process, do not run away
             self._publish(now)
+
+    def run_paced(self):
+        """Real time on the wall clock: sleep to the next period, then :meth:`_tick` (callbacks run in the
+        executor's thread, see :func:`main`)."""
+        period_ns = int(round(self.period * 1e9))
+        deadline = self.get_clock().now().nanoseconds
+        while rclpy.ok():
+            deadline += period_ns
+            now = self.get_clock().now().nanoseconds
+            if deadline > now:
+                time.sleep((deadline - now) * 1e-9)
+            elif now - deadline > period_ns:  # fell behind (a stalled process): no burst of outputs
+                deadline = now
+            self._tick()
 
     def _timeout(self):
         self.sim.set_drive(None)
@@ -472,10 +491,13 @@ def main(argv=None):
     executor.add_node(node)
     spinner = None
     try:
-        if node.mode == "stepping":  # callbacks in a thread, the stepping loop here
+        if node.mode == "stepping" or node.paced:  # callbacks in a thread, the time loop here
             spinner = threading.Thread(target=_spin, args=(executor,), daemon=True)
             spinner.start()
-            node.run_stepping()
+            if node.mode == "stepping":
+                node.run_stepping()
+            else:
+                node.run_paced()
         else:
             executor.spin()
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
@@ -483,7 +505,7 @@ def main(argv=None):
     except Exception:
         if rclpy.ok():
             raise
-        # SIGINT/SIGTERM shut the context down while the stepping loop was publishing: a clean stop
+        # SIGINT/SIGTERM shut the context down while the time loop was publishing: a clean stop
     finally:
         executor.shutdown()
         if spinner is not None:
