@@ -46,8 +46,9 @@ def test_phase_control_slows_the_motor_toward_zero_and_reverses_it(split):
 def test_non_ideal_curves_coincide_with_the_ideal_ones_at_the_higher_frequencies(split, ideal):
     """5.5.1: for the mock Shinsei the non-ideal curves nearly coincide with the ideal ones at the higher
     drive frequencies; at 41.7 kHz the thesis's non-ideal peak efficiency was about 2 points lower. Here it is
-    lower too, by more (49 -> 35 %): the non-ideal solution is lost under load at ~23 N cm (the line search
-    fails as the standing part grows to ρ ≈ 0.15), so its curve ends before the efficiency peak."""
+    lower too, by more (49 -> 35 %): the non-ideal branch ends under load at ~23 N cm, before the efficiency
+    peak. It looks like a turning point rather than a solver failure: in 4 mN m steps, continuation converges
+    up to 22.8 N cm while the speed falls ever faster and the standing part grows (ρ 0.115 -> 0.146)."""
     rows = {}
     print("\nmock Shinsei 0.125 in, 150 V: f [kHz], ideal / non-ideal no-load speed [rpm], stall torque [N cm], "
           "peak efficiency [%]")
