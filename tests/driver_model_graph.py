@@ -24,6 +24,7 @@ from twm_msgs.srv import InjectFault, SetLoad
 
 BIN = os.path.dirname(sys.executable)
 NS = "/twm"
+SYNC_TIMEOUT = 120.0  # s wall
 DISCOVERY_TIMEOUT = 900.0  # s wall: includes building the model's operating-point map on first use (cached)
 
 
@@ -81,9 +82,12 @@ class Graph:
         self.model_params_client = n.create_client(SetParameters, "twm_model/set_parameters")
         self.driver_params_client = n.create_client(SetParameters, "twm_driver/set_parameters")
         try:
-            # the driver first, so it is up before the model's first tick
-            self._start("twm_driver", {"use_sim_time": True, **self.driver_params})
-            self._start("twm_model", {"mode": "stepping", **self.model_params})
+            # the driver first, so it is up before the model's first tick; long wall-clock lockstep timeouts
+            # (a busy machine's discovery must not let a node run a step without its input: the run would no
+            # longer be deterministic); a test of the timeouts sets its own
+            self._start("twm_driver", {"use_sim_time": True, "command_sync_timeout": SYNC_TIMEOUT,
+                                       **self.driver_params})
+            self._start("twm_model", {"mode": "stepping", "step_sync_timeout": SYNC_TIMEOUT, **self.model_params})
             self.spin_until(lambda: self.pub.get_subscription_count() > 0 and self.inject.service_is_ready()
                             and self.model_params_client.service_is_ready() and self.clock_ns >= 0,
                             "the driver and the model on the graph", DISCOVERY_TIMEOUT)
