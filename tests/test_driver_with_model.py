@@ -324,11 +324,14 @@ def test_command_timeout_when_the_upstream_stops(graph_factory):
     enable(g)
     g.run(6.0)
     g.run(8.0, publish=False)  # the upstream is gone: the driver stops waiting for it after 0.5 s (wall)
-    series = g.series()
-    timeout = first(series, lambda s: s.status.state == DriverStatus.STATE_TIMEOUT)
-    assert timeout is not None and timeout.t == pytest.approx(6.5, abs=0.03)
-    assert all(not s.drive.enable for s in window(series, timeout.t, 8.0))
-    assert window(series, 7.9, 8.0)[-1].state.solver_status == MotorState.SOLVER_UNPOWERED
+    # Without the upstream the two nodes run as fast as they can and this process may miss some of their
+    # messages (KEEP_LAST queues): judge every status it did see, not the first one it saw.
+    statuses = [s for _, s in sorted(g.samples.items()) if s.status is not None and s.t > 6.0 - 1e-9]
+    timed_out = [s for s in statuses if s.status.state == DriverStatus.STATE_TIMEOUT]
+    assert timed_out and timed_out[0].t >= 6.5 - 0.03  # not before the timeout
+    assert all(s.status.state == DriverStatus.STATE_TIMEOUT for s in statuses if s.t >= 6.5 + 0.03)  # nor after
+    assert all(not s.drive.enable for s in g.series(6.5 + 0.03, 8.0))
+    assert g.series(7.9, 8.0)[-1].state.solver_status == MotorState.SOLVER_UNPOWERED
 
 
 # -- speed loop -------------------------------------------------------------------------------------------------
