@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: acc01e13e7b6d0ed12d39b6c456ca9d5fe2813f78f6c436f2bdcb082fb2bee0f
+code_fingerprint: cc468dc3a284ed7b78ab9cf5553684e6fcf11192ffce4b9612c4eec70d72310e
 duration_s: 6.0
 messages: 4230
-mcap_bytes: 357117
+mcap_bytes: 356740
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
