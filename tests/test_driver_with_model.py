@@ -320,9 +320,12 @@ def test_over_temperature_derates_then_shuts_down_and_restarts(graph_factory):
 
 
 def test_command_timeout_when_the_upstream_stops(graph_factory):
-    g = graph_factory(driver={"command_sync_timeout": 0.5})
+    g = graph_factory()
     enable(g)
     g.run(6.0)
+    # a short wall-clock wait only from here (set between two ticks): a busy machine's slow start must not
+    # count as the upstream going away
+    g.set_driver_parameters(command_sync_timeout=0.5)
     g.run(8.0, publish=False)  # the upstream is gone: the driver stops waiting for it after 0.5 s (wall)
     # Without the upstream the two nodes run as fast as they can and this process may miss some of their
     # messages (KEEP_LAST queues): judge every status it did see, not the first one it saw.
