@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: cc468dc3a284ed7b78ab9cf5553684e6fcf11192ffce4b9612c4eec70d72310e
+code_fingerprint: 0ae97df7d46f6e2ae8f9954218955923b8c53ff3cfe473072e4b2a7660eb6045
 duration_s: 6.0
 messages: 4230
-mcap_bytes: 356740
+mcap_bytes: 357094
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
