@@ -16,6 +16,7 @@ import rclpy
 import rclpy.executors
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions, install_signal_handlers
@@ -322,6 +323,7 @@ class MotorModelNode(Node):
             with self._lock:
                 self._publish(t)
             if duration and t * 1e-9 >= duration - 1e-12:
+                self._flush()
                 break
             if sync:
                 deadline = time.monotonic() + sync_timeout
@@ -348,6 +350,13 @@ class MotorModelNode(Node):
                     self._timeout()
                 self.sim.step(self.steps_per_period)
             self.sim_ns = t + period_ns
+
+    def _flush(self, timeout=5.0):
+        """Before a stepping run ends: wait up to ``timeout`` [s] per topic until the subscribers have
+        acknowledged the last outputs, so that exiting right after them loses none."""
+        for pub in (self.pub_clock, self.pub_state, self.pub_feedback, self.pub_joint, self.pub_temp,
+                    self.pub_diag):
+            pub.wait_for_all_acked(Duration(seconds=timeout))
 
     def _wait_for_peer(self, timeout):
         """Hold t = 0 until a DriveCommand publisher and an ElectricalFeedback subscriber are matched.
