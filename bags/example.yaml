@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: 0ae97df7d46f6e2ae8f9954218955923b8c53ff3cfe473072e4b2a7660eb6045
+code_fingerprint: dc33cb42b18bbd997ab868e701a48d0a5fef3eb218e1b854f5a968d48ddbcea5
 duration_s: 6.0
 messages: 4230
-mcap_bytes: 357094
+mcap_bytes: 356397
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
