@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: ecbfaaf3d8ef4d530b1e6a5eb9f0033ba8d8c4c8181702201bcece222c9e5ad7
+code_fingerprint: dc33cb42b18bbd997ab868e701a48d0a5fef3eb218e1b854f5a968d48ddbcea5
 duration_s: 6.0
 messages: 4230
-mcap_bytes: 357200
+mcap_bytes: 356397
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
