@@ -139,8 +139,8 @@ class DriverNode(Node):
 
     def _on_command(self, msg):
         t = stamp_seconds(msg.header.stamp)
-        if t == 0.0 and not self.sim_time:
-            t = self._now()  # unstamped: its arrival time (on /clock, 0 is the first step's legitimate stamp)
+        if t == 0.0:
+            t = self._now()  # unstamped: its arrival time
         self.driver.command(Command(t=t, enable=bool(msg.enable), direction=int(msg.direction),
                                     speed_setpoint=float(msg.speed_setpoint), tracking_mode=int(msg.tracking_mode),
                                     speed_mode=int(msg.speed_mode), fixed_frequency=float(msg.fixed_frequency)))
