@@ -39,6 +39,16 @@ def test_a_newer_feedback_or_the_timeout_releases_a_waiting_one():
     assert gate.expire() is None
 
 
+def test_the_same_feedback_again_does_not_release_the_waiting_one():
+    # the model publishes its outputs again every 0.5 s while it waits for the step's DriveCommand; a late
+    # upstream's first command must still find its step waiting
+    gate = LockstepGate(True)
+    assert gate.offer_feedback(0.0, "fb0") == []
+    assert gate.offer_feedback(0.0, "fb0 again") == []
+    assert gate.waiting_for() == ["driver_command"]
+    assert gate.offer_command(0.0) == ["fb0"]
+
+
 def test_after_a_timeout_the_gate_stops_waiting_for_commands_until_one_arrives():
     gate = LockstepGate(True)
     gate.offer_feedback(0.01, "fb1")

@@ -28,7 +28,13 @@ class LockstepGate:
         self.upstream_gone = False
 
     def offer_feedback(self, t, payload):
-        """A feedback sample arrived; returns the samples ready to process now, oldest first."""
+        """A feedback sample arrived; returns the samples ready to process now, oldest first.
+
+        A sample stamped at or before the waiting one is the model publishing its outputs again while it
+        waits (a late peer may have missed them): it does not overtake, the waiting one goes on waiting.
+        """
+        if self.pending is not None and t <= self.pending[0]:
+            return []
         ready = []
         if self.pending is not None:  # a newer sample overtakes a waiting one: process the old one as it is
             ready.append(self.pending[1])
