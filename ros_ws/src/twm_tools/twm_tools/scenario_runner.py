@@ -356,16 +356,17 @@ class NodeRun:
                 if self.mode == "stepping":
                     self._wait(lambda: self._recorder_matched(DRIVER_OUTPUTS), "the recorder to see the driver", procs)
             self._procs = procs
-            if self.mode == "stepping" and self.needs_driver:
-                self.prime(0)  # the driver holds it until the model's first feedback
             model_exe = find_executable(*MODEL_EXECUTABLE)
             procs.append(NodeProcess("model", [model_exe, "--ros-args", "-r", f"__ns:={NAMESPACE}",
                                                "--params-file", str(model_file)], env, run_dir / "logs" / "model.log"))
             if self.mode == "stepping":
-                if not self.needs_driver:  # commands go straight to the model: once it listens (it waits at t = 0)
-                    self._wait(lambda: self.pub_command.get_subscription_count() > 0,
-                               "the model's drive_command subscription", procs)
-                    self.prime(0)
+                # the model holds t = 0 until its command stamped 0 (publishing its outputs again every 0.5 s),
+                # the driver until ours: what is due at 0 goes out once the recording has the model's t = 0
+                # outputs (and, without a driver, the model listens to our commands)
+                self._wait(lambda: self._recorded(MODEL_OUTPUTS) and (
+                    self.needs_driver or self.pub_command.get_subscription_count() > 0),
+                    "the model's first outputs in the recording", procs)
+                self.prime(0)
                 self._run_stepping(procs, interrupted)
             else:
                 outputs = MODEL_OUTPUTS + (DRIVER_OUTPUTS if self.needs_driver else [])
@@ -409,6 +410,10 @@ class NodeRun:
 
     def _recorder_matched(self, topics):
         return all(self.recorder._subs[t].get_publisher_count() > 0 for t in topics)
+
+    def _recorded(self, topics):
+        return all(t in self.recorder.writer.topics and self.recorder.writer.topics[t].message_count > 0
+                   for t in topics)
 
     def _check(self, procs):
         for p in procs:
@@ -497,7 +502,7 @@ class NodeRun:
                     bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s motor time [{elapsed}<{remaining}]")
 
     def _run_stepping(self, procs, interrupted):
-        # What is due at 0 went out before the model started (prime): tick 0 is handled. (A stepping model's
+        # What is due at 0 went out with prime(0): tick 0 is handled. (A stepping model's
         # clock starts at 0; should it start elsewhere, scenario time counts from its first tick.)
         t0 = None
         handled = 0
