@@ -129,6 +129,33 @@ def _expm(a, out, work):
 
 
 @jit
+def _balance(a, d):
+    """Scale the step matrix ``a`` (7x7, y = (Z, Ω, θ, 1)) in place to D⁻¹ a D, D = diag(d) written to ``d``:
+    1 for Z and the augmented constant, one power of two g (exact in floating point) for Ω and θ.
+
+    exp(a) e₇ = D exp(D⁻¹ a D) e₇. The state mixes units (Z in m kg^½, Ω in rad/s): unbalanced, the
+    couplings Z → Ω and Ω → Z differ by ~1e16 and the norm that :func:`_expm` scales by is ~1e9 (some
+    thirty squarings more). g is their geometric balance, g² ≈ Σ|a[4, :4]| / Σ|a[:4, 4]|.
+    """
+    r = 0.0
+    c = 0.0
+    for i in range(4):
+        r += abs(a[4, i])
+        c += abs(a[i, 4])
+    g = 1.0
+    if 0.0 < c < np.inf and 0.0 < r < np.inf:
+        g = 2.0 ** np.round(0.5 * np.log2(r / c))
+    for i in range(7):
+        d[i] = g if i == 4 or i == 5 else 1.0
+    if g == 1.0:
+        return
+    for i in range(4, 6):
+        for k in range(7):
+            a[i, k] /= g
+            a[k, i] *= g
+
+
+@jit
 def _real(c, out, r, k):
     """Write the real 2x2 representation of multiplication by complex c into out[r:r+2, k:k+2]."""
     out[r, k] = c.real
@@ -343,6 +370,7 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     big = np.zeros((7, 7))
     e = np.empty((7, 7))
     work = np.empty((7, 7))
+    scale = np.empty(7)
     no_jac = np.empty((0, 0))
     detune = np.zeros((4, 4))
     _real(omega * omega - lam[0], detune, 0, 0)
@@ -389,7 +417,10 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
             big[4, 6] = h * (torque - t_load) / inertia
             big[5, 4] = h
             big[5, 6] = h * speed
+        _balance(big, scale)
         _expm(big, e, work)
+        for i in range(6):
+            e[i, 6] *= scale[i]
         z_new[0] = zc + (e[0, 6] + 1j * e[1, 6])
         z_new[1] = zs + (e[2, 6] + 1j * e[3, 6])
         # error control: the coefficients are linearised over the step, so keep the relative change of the
