@@ -5,7 +5,7 @@ import dataclasses
 import numpy as np
 import pytest
 
-from twm_model.physics import opmap, thermal, transient
+from twm_model.physics import opmap, performance, thermal, transient
 from twm_model.physics.drive import Drive
 from twm_model.physics.presets import load_preset
 from twm_model.physics.transient import MotorSimulator
@@ -97,6 +97,27 @@ def test_steady_state_power_balance(usr60):
     p_out = sim.state[transient.SPEED] * sim.out[transient.O_LOAD]
     assert p_out > 0.1 * p_in  # a real operating point, not a stalled one
     assert abs(p_in - sim.losses().total - p_out) <= 0.03 * p_in
+
+
+def test_electrical_side_agrees_with_the_general_power_formulas(usr60):
+    """The compiled fundamental-only electrical side equals :mod:`performance` (2.61, 2.74, 5.18-5.24)."""
+    sim = _simulator(usr60)
+    sim.set_drive(_drive(usr60))
+    sim.step(50)
+    sim.step(0)  # the electrical side at the present temperatures (a step computes it before heating)
+    lam, theta, cp, sensor, c_sensor = sim.linear()
+    z, v, omega = sim.stator_modal, sim.voltages(), 2 * np.pi * sim.frequency
+    e = sim.electrical()
+    p_em = performance.electromechanical_power(omega, v, theta, z)
+    p_diel = performance.dielectric_power(omega, v, cp)
+    tol = {"rel": 1e-10, "abs": 1e-12 * abs(p_em)}
+    np.testing.assert_allclose(e["current"], performance.currents(omega, v, theta, cp, z)[0], rtol=1e-10)
+    assert e["sensor"] == pytest.approx(complex(performance.sensor_voltage(sensor, c_sensor, z)), rel=1e-10)
+    assert e["input_power"] == pytest.approx(p_em + p_diel, **tol)
+    assert e["dielectric"] == pytest.approx(p_diel, **tol)
+    assert e["piezoelectric"] == pytest.approx(p_em - performance.coupling_work(omega, v, theta, z), **tol)
+    assert e["stator_loss"] == pytest.approx(performance.vibration_power(omega, lam, z), **tol)
+    np.testing.assert_allclose(e["lam"], lam, rtol=1e-14)
 
 
 def test_resonance_falls_as_the_stator_heats(usr60):

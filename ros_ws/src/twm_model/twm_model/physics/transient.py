@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import opmap, performance
+from . import opmap
 from .jit import jit
 from .opmap import ALL_CHANNELS, lookup_kernel
 from .performance import Losses
@@ -88,6 +88,46 @@ def _bilinear(table, g_v, g_t, v, t):
     jt = min(it + 1, g_t.size - 1)
     return ((1 - wv) * ((1 - wt) * table[iv, it] + wt * table[iv, jt])
             + wv * ((1 - wt) * table[jv, it] + wt * table[jv, jt]))
+
+
+@jit
+def _electrical(lam_tab, theta_tab, cp_tab, sensor_tab, c_sensor_tab, g_v, g_t, level, temp, z, v, omega, out):
+    """Electrical side at the fundamental for the stator envelope ``z`` (2, complex) and phasors ``v`` (2):
+    the linear data at drive level ``level`` [V] and stator temperature ``temp`` [K] (bilinear in the map's
+    tables; an empty ``sensor_tab``: no sensor electrode), then into ``out`` (9, complex): currents I_A, I_B
+    (2.74) [A], sensor voltage (2.61) [V] (NaN without one), input power P_em + P_diel (5.18, 5.21), P_diel,
+    the piezoelectric loss P_em - ½ Re((iωZ)ᴴ Θ̃ V) (5.23), the stator damping loss (5.24) [W], λ_c, λ_s.
+
+    The fundamental-only form of :mod:`.performance` (``test_transient`` checks they agree), compiled for the
+    time-marching loop.
+    """
+    lam = _bilinear(lam_tab, g_v, g_t, level, temp)
+    theta = _bilinear(theta_tab, g_v, g_t, level, temp)
+    cp = _bilinear(cp_tab, g_v, g_t, level, temp)
+    iw = 1j * omega
+    p_em = 0.0
+    p_diel = 0.0
+    for k in range(2):
+        coupled = z[0] * theta[0, k] + z[1] * theta[1, k]  # (Θ̃ᵀ Z)_k
+        out[k] = iw * (coupled + cp[k] * v[k])
+        p_em += 0.5 * (np.conj(v[k]) * iw * coupled).real
+        p_diel += 0.5 * (np.conj(v[k]) * iw * cp[k] * v[k]).real
+    work = 0.0
+    damping = 0.0
+    for j in range(2):
+        rate = np.conj(iw * z[j])
+        work += 0.5 * (rate * (theta[j, 0] * v[0] + theta[j, 1] * v[1])).real
+        damping += 0.5 * (rate * lam[j] * z[j]).real
+    out[2] = np.nan
+    if sensor_tab.shape[0] > 0:
+        sensor = _bilinear(sensor_tab, g_v, g_t, level, temp)
+        out[2] = -(z[0] * sensor[0] + z[1] * sensor[1]) / _bilinear(c_sensor_tab, g_v, g_t, level, temp)
+    out[3] = p_em + p_diel
+    out[4] = p_diel
+    out[5] = p_em - work
+    out[6] = damping
+    out[7] = lam[0]
+    out[8] = lam[1]
 
 
 @jit
@@ -538,6 +578,11 @@ class MotorSimulator:
         self._fric = float(c["friction_torque"])
         self._a_min = float(opmap_.amplitude[0])
         self._tables = (np.ascontiguousarray(opmap_.lam_s), np.ascontiguousarray(opmap_.theta))
+        no_sensor = opmap_.theta_sensor is None
+        self._electrical_tables = (*self._tables, np.ascontiguousarray(opmap_.cp),
+                                   np.zeros((0, 0, 2), complex) if no_sensor else np.ascontiguousarray(opmap_.theta_sensor),
+                                   np.zeros((0, 0), complex) if no_sensor else np.ascontiguousarray(opmap_.c_sensor))
+        self._electrical_out = np.empty(9, complex)
         self._maps = opmap_.kernel_arrays()
         self._g_v = np.ascontiguousarray(opmap_.voltage, dtype=float)
         self._g_ts = np.ascontiguousarray(opmap_.temperature, dtype=float)
@@ -654,18 +699,15 @@ class MotorSimulator:
         return self._losses
 
     def _compute_electrical(self):
-        lam, theta, cp, sens, c_s = self.linear()
-        z = self.stator_modal
         v = self.voltages()
-        omega = 2.0 * np.pi * self._frequency
-        p_em = performance.electromechanical_power(omega, v, theta, z)
-        p_diel = performance.dielectric_power(omega, v, cp)
+        level = 0.0 if self.drive is None else max(self.drive.amplitude_a, self.drive.amplitude_b)
+        out = self._electrical_out
+        _electrical(*self._electrical_tables, self._g_v, self._g_ts, float(level), float(self.thermal.temperatures[0]),
+                    self.stator_modal, v, 2.0 * np.pi * self._frequency, out)
         return {
-            "voltage": v, "current": performance.currents(omega, v, theta, cp, z)[0],
-            "sensor": None if sens is None else complex(performance.sensor_voltage(sens, c_s, z)),
-            "input_power": p_em + p_diel, "dielectric": p_diel,
-            "piezoelectric": p_em - performance.coupling_work(omega, v, theta, z),
-            "stator_loss": performance.vibration_power(omega, lam, z), "lam": lam,
+            "voltage": v, "current": out[:2].copy(), "sensor": None if self.map.theta_sensor is None else complex(out[2]),
+            "input_power": out[3].real, "dielectric": out[4].real, "piezoelectric": out[5].real,
+            "stator_loss": out[6].real, "lam": out[7:9].copy(),
         }
 
     def rotor_modal(self):
