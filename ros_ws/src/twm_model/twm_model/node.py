@@ -14,6 +14,7 @@ import time
 import numpy as np
 import rclpy
 import rclpy.executors
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.duration import Duration
@@ -377,8 +378,6 @@ class MotorModelNode(Node):
 
     # ---- outputs --------------------------------------------------------------------------------------
     def _time_msg(self, ns):
-        from builtin_interfaces.msg import Time
-
         return Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
 
     def _status(self):
