@@ -3,9 +3,10 @@
 * physics kernel: wall time per 1 kHz physics step of :class:`MotorSimulator`, in-process (median);
 * real time: the node in ``realtime`` mode at physics 1 kHz / publish 100 Hz with a peer answering each
   ElectricalFeedback like a driver: CPU time of the model process over wall time [% of one core];
-* headless stepping: the node in ``stepping`` mode (no lockstep peer; a subscriber to feedback, temperature
-  and state, as a driver and a logger): simulated time over wall time at 100 Hz and at 10 Hz output, and at
-  100 Hz with a lockstep peer (driver-like);
+* headless stepping: the node in ``stepping`` mode with the motor running (150 V at 40.8 kHz, sent until the
+  model reports it applied; ``command_timeout`` 0 keeps it; a peer subscribes to feedback, temperature and
+  state, as a driver and a logger): simulated time over wall time from then on, at 100 Hz and at 10 Hz
+  output, and at 100 Hz in lockstep with the peer answering each feedback as a driver does;
 * memory: resident set size of the model process after 1 and after 10 simulated minutes of running.
 
 Ends with one JSON line. Targets: physics >= 1 kHz in real time using <= 25 % of one core; headless
@@ -54,9 +55,12 @@ def rss_mb(pid):
 
 
 class Peer(Node):
-    def __init__(self, answer):
+    """Sends the drive: in answer to each ElectricalFeedback (``lockstep``), else until the motor runs."""
+
+    def __init__(self, lockstep=True):
         super().__init__("bench_peer")
-        self.answer = answer
+        self.lockstep = lockstep
+        self.powered = False
         self.cmd = DriveCommand(enable=True, amplitude_a=150.0, amplitude_b=150.0, frequency=40.8e3,
                                 phase_b=math.pi / 2)
         self.pub = self.create_publisher(DriveCommand, "/twm/drive_command", 10)
@@ -67,12 +71,13 @@ class Peer(Node):
         self.create_subscription(MotorState, "/twm/motor_state", self._state, 10)
 
     def _fb(self, msg):
-        if self.answer:
+        if self.lockstep or not self.powered:
             self.cmd.header.stamp = msg.header.stamp
             self.pub.publish(self.cmd)
 
     def _state(self, msg):
         self.sim_ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        self.powered = msg.solver_status != MotorState.SOLVER_UNPOWERED
 
 
 def start(*params):
@@ -115,12 +120,12 @@ def realtime_cpu(peer, seconds=20.0):
 
 
 def stepping_ratio(peer, sync, sim_seconds, publish_rate=100.0):
-    peer.answer = sync
     peer.sim_ns = -1
+    peer.lockstep = sync
     proc = start("mode:=stepping", f"step_sync:={'true' if sync else 'false'}", f"duration:={sim_seconds}",
-                 "physics_rate:=1000.0", f"publish_rate:={publish_rate}")
+                 "physics_rate:=1000.0", f"publish_rate:={publish_rate}", "command_timeout:=0.0")
     try:
-        wait_for(peer, lambda: peer.sim_ns >= 0, 120.0)
+        wait_for(peer, lambda: peer.powered, 120.0)
         t0, s0 = time.monotonic(), peer.sim_ns
         rss = {}
         while proc.poll() is None:
@@ -142,7 +147,7 @@ def main():
     rclpy.init()
 
     def fresh(measure, *args, **kwargs):  # a new peer per run: no stale messages of the previous model
-        peer = Peer(answer=True)
+        peer = Peer()
         try:
             return measure(peer, *args, **kwargs)
         finally:
