@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: dc33cb42b18bbd997ab868e701a48d0a5fef3eb218e1b854f5a968d48ddbcea5
+code_fingerprint: 4766401c4b5713fa82b7ed51b7dddf7c36af9b63c3be24244056d38ee5e99e0b
 duration_s: 6.0
 messages: 4230
-mcap_bytes: 356397
+mcap_bytes: 356829
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
