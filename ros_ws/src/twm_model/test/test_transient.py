@@ -4,6 +4,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+import scipy.linalg
 
 from twm_model.physics import opmap, performance, thermal, transient
 from twm_model.physics.drive import Drive
@@ -30,10 +31,42 @@ def _force_and_torque(sim, x, temperature):
     zc, zs, speed = x[0] + 1j * x[1], x[2] + 1j * x[3], x[4]
     k_plus, k_minus, torque, _ = transient._contact(sim._maps, sim.frequency, temperature, zc, zs, speed, sim._crest,
                                                     sim._a_min, sim._fric, np.zeros(transient.N_OUT),
-                                                    np.empty((0, 0)), transient._WAVE_CHANNELS)
+                                                    np.empty((0, 0)), transient._WAVE_CHANNELS, opmap.NO_CACHE)
     fp, fm = k_plus * 0.5 * (zc + 1j * zs), k_minus * 0.5 * (zc - 1j * zs)  # F± = k± a±
     fc, fs = fp + fm, -1j * (fp - fm)  # Z_c = a+ + a-, Z_s = -i a+ + i a-
     return np.array([fc.real, fc.imag, fs.real, fs.imag, torque])
+
+
+@pytest.mark.parametrize("norm", [1e-3, 0.3, 5.0, 60.0])
+def test_step_exponential_matches_scipy(norm):
+    """The step's 7x7 exponential of an augmented matrix [[J, g], [0, 0]] (scaling, Paterson-Stockmeyer,
+    squaring) against scipy.linalg.expm."""
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        a = rng.standard_normal((7, 7))
+        a[6] = 0.0
+        a *= norm / np.abs(a).sum(axis=1).max()
+        out = np.empty((7, 7))
+        transient._expm(a, out, np.empty((4, 7, 7)))
+        ref = scipy.linalg.expm(a)
+        np.testing.assert_allclose(out, ref, rtol=0, atol=1e-11 * np.abs(ref).max())
+
+
+def test_cached_lookups_equal_fresh_ones(usr60):
+    """The time step's lookup cache (nodes contracted over f and T) changes nothing but the rounding, and
+    starts over when f or T changes."""
+    arrays = usr60.kernel_arrays()
+    cache = opmap.new_cache(arrays[0], arrays[5])
+    rng = np.random.default_rng(7)
+    lo, hi = np.log(usr60.amplitude[0]), np.log(usr60.amplitude[-1])
+    for f, temperature in [(40.8e3, 300.0), (40.8e3, 300.0), (41.5e3, 300.0), (41.5e3, 330.0)]:
+        for u, rho, s in rng.uniform((lo, 0.0, -0.5), (hi, 0.9, 3.0), (20, 3)):
+            results = []
+            for c in (opmap.NO_CACHE, cache):
+                out, grads = np.zeros(opmap.N_OUT), np.zeros((3, opmap.N_OUT))
+                opmap.lookup_kernel(*arrays, f, temperature, u, rho, s, opmap.ALL_CHANNELS, out, grads, c)
+                results.append(np.concatenate([out, grads.ravel()]))
+            np.testing.assert_allclose(results[1], results[0], rtol=1e-12, atol=1e-12 * np.abs(results[0]).max())
 
 
 @pytest.mark.parametrize("rho", [0.0, 0.37])
@@ -50,7 +83,8 @@ def test_contact_jacobian_matches_finite_differences(usr60, rho):
                    (-1j * (plus - minus)).imag, -0.73 * crest])  # motoring: the forward wave turns it to -θ
     jac = np.empty((5, 5))
     transient._contact(sim._maps, sim.frequency, temperature, x0[0] + 1j * x0[1], x0[2] + 1j * x0[3], x0[4],
-                       sim._crest, sim._a_min, sim._fric, np.zeros(transient.N_OUT), jac, transient._WAVE_CHANNELS)
+                       sim._crest, sim._a_min, sim._fric, np.zeros(transient.N_OUT), jac, transient._WAVE_CHANNELS,
+                       sim._cache)
     steps = np.array([1e-6 * abs(a)] * 4 + [1e-6 * crest])
     fd = np.empty((5, 5))
     for j in range(5):

@@ -188,7 +188,7 @@ class OperatingMap:
         out = np.empty(N_OUT)
         grads = np.empty((3, N_OUT))
         lookup_kernel(*self.kernel_arrays(), float(frequency), float(temperature), float(np.log(amplitude)),
-                      float(rho), float(speed_ratio), ALL_CHANNELS, out, grads)
+                      float(rho), float(speed_ratio), ALL_CHANNELS, out, grads, NO_CACHE)
         return out, grads
 
 
@@ -255,51 +255,76 @@ def _offsets(values, idx, m):
 
 
 @jit
-def _accumulate(flat, idx, w, dw, m, channels, alt, w_alt, dw_alt, out, grads):
-    """Sum the tensor-product weights (w, d/dx dw) of the nodes (flat offsets idx, counts m) times the
-    channel values into ``out[c]`` and ``grads[k, c]`` (k: axes u, ρ, s). Channels with ``alt[i]`` take the
-    ρ-axis weights ``w_alt``/``dw_alt`` instead of ``w[3]``/``dw[3]``."""
-    n_ch = channels.size
+def _contract(flat, idx, w, m, o, c):
+    """Value of channel offset ``c`` at the node of flat offset ``o`` (last three axes), contracted over the
+    first two axes (f, x) with their weights ``w[0]``, ``w[1]``; nodes of zero weight are skipped."""
+    acc = 0.0
     for a0 in range(m[0]):
         w0 = w[0, a0]
         if w0 == 0.0:
             continue
         for a1 in range(m[1]):
-            w1 = w0 * w[1, a1]
-            if w1 == 0.0:
-                continue
-            o1 = idx[0, a0] + idx[1, a1]
-            for a2 in range(m[2]):
-                w2, d2 = w1 * w[2, a2], w1 * dw[2, a2]
-                if w2 == 0.0 and d2 == 0.0:
-                    continue
-                o2 = o1 + idx[2, a2]
-                for a3 in range(m[3]):
-                    w3, d3, v3, e3 = w[3, a3], dw[3, a3], w_alt[a3], dw_alt[a3]
-                    if w3 == 0.0 and d3 == 0.0 and v3 == 0.0 and e3 == 0.0:
-                        continue
-                    o3 = o2 + idx[3, a3]
-                    for a4 in range(m[4]):
-                        w4, d4 = w[4, a4], dw[4, a4]
-                        if w4 == 0.0 and d4 == 0.0:
-                            continue
-                        o4 = o3 + idx[4, a4]
-                        for ci in range(n_ch):
-                            c = channels[ci]
-                            r, dr = (v3, e3) if alt[ci] else (w3, d3)
-                            v = flat[o4 + c]
-                            out[c] += w2 * r * w4 * v
-                            grads[0, c] += d2 * r * w4 * v
-                            grads[1, c] += w2 * dr * w4 * v
-                            grads[2, c] += w2 * r * d4 * v
+            w1 = w[1, a1]
+            if w1 != 0.0:
+                acc += w0 * w1 * flat[idx[0, a0] + idx[1, a1] + o + c]
+    return acc
 
 
 @jit
-def _interp5(values, grids0, grids1, grids2, grids3, grids4, cubic, x, channels, out, grads, correction):
+def _accumulate(flat, n_all, idx, w, dw, m, channels, alt, w_alt, dw_alt, out, grads, cache, cached):
+    """Sum the tensor-product weights (w, d/dx dw) of the nodes (flat offsets idx, counts m) times the
+    channel values into ``out[c]`` and ``grads[k, c]`` (k: axes u, ρ, s). Channels with ``alt[i]`` take the
+    ρ-axis weights ``w_alt``/``dw_alt`` instead of ``w[3]``/``dw[3]``.
+
+    Values are first contracted over (f, x) per node of the last three axes. With a non-empty ``cached``
+    (flags per such node; ``cache``: their ``n_all`` channels) each node is contracted once and reused, which
+    is valid while f and x stay the same (:func:`lookup_kernel` sees to that).
+    """
+    n_ch = channels.size
+    use_cache = cached.size > 0
+    node = np.empty(n_ch)
+    for a2 in range(m[2]):
+        w2, d2 = w[2, a2], dw[2, a2]
+        if w2 == 0.0 and d2 == 0.0:
+            continue
+        for a3 in range(m[3]):
+            w3, d3, v3, e3 = w[3, a3], dw[3, a3], w_alt[a3], dw_alt[a3]
+            if w3 == 0.0 and d3 == 0.0 and v3 == 0.0 and e3 == 0.0:
+                continue
+            for a4 in range(m[4]):
+                w4, d4 = w[4, a4], dw[4, a4]
+                if w4 == 0.0 and d4 == 0.0:
+                    continue
+                o = idx[2, a2] + idx[3, a3] + idx[4, a4]
+                if use_cache:
+                    key = o // n_all
+                    if not cached[key]:
+                        for c in range(n_all):
+                            cache[o + c] = _contract(flat, idx, w, m, o, c)
+                        cached[key] = True
+                    for ci in range(n_ch):
+                        node[ci] = cache[o + channels[ci]]
+                else:
+                    for ci in range(n_ch):
+                        node[ci] = _contract(flat, idx, w, m, o, channels[ci])
+                for ci in range(n_ch):
+                    c = channels[ci]
+                    r, dr = (v3, e3) if alt[ci] else (w3, d3)
+                    v = node[ci]
+                    out[c] += w2 * r * w4 * v
+                    grads[0, c] += d2 * r * w4 * v
+                    grads[1, c] += w2 * dr * w4 * v
+                    grads[2, c] += w2 * r * d4 * v
+
+
+@jit
+def _interp5(values, grids0, grids1, grids2, grids3, grids4, cubic, x, channels, out, grads, correction, cache,
+             cached):
     """Tensor-product interpolation of ``values[..., c]`` (C-contiguous) for c in ``channels`` at the 5-D
     point x; ``out[c]`` and ``grads[k, c]`` (d/dx_k for the axes u, ρ, s) are *added to*.
 
     Channels flagged in ``correction`` get the value at x minus the value at ρ = 0 (same f, T, u, s) instead.
+    ``cache``/``cached``: see :func:`_accumulate` (empty: none).
     """
     idx = np.zeros((5, 4), np.int64)
     w = np.zeros((5, 4))
@@ -330,8 +355,22 @@ def _interp5(values, grids0, grids1, grids2, grids3, grids4, cubic, x, channels,
                 w_alt[m[3]] = -w0[b]
                 m[3] += 1
     _offsets(values, idx, m)
-    _accumulate(values.reshape(-1), idx, w, dw, m, channels, correction, w_alt, dw_alt, out, grads)
+    _accumulate(values.reshape(-1), values.shape[5], idx, w, dw, m, channels, correction, w_alt, dw_alt, out, grads,
+                cache, cached)
 
+
+@jit
+def new_cache(fine, coarse):
+    """An empty :func:`lookup_kernel` cache for these tables: (key (f, x), fine node values, their flags,
+    coarse node values, their flags); a node is one of (u, s) [fine] or (u, ρ, s) [coarse], with all channels."""
+    n_fine = fine.shape[2] * fine.shape[3]
+    n_coarse = coarse.shape[2] * coarse.shape[3] * coarse.shape[4]
+    return (np.full(2, np.nan), np.empty(n_fine * fine.shape[4]), np.zeros(n_fine, np.bool_),
+            np.empty(n_coarse * coarse.shape[5]), np.zeros(n_coarse, np.bool_))
+
+
+#: No cache: every lookup contracts its nodes afresh.
+NO_CACHE = (np.empty(0), np.empty(0), np.zeros(0, np.bool_), np.empty(0), np.zeros(0, np.bool_))
 
 _FINE_CUBIC = np.array([True, True, True, False, False])
 _COARSE_CUBIC = np.array([False, False, True, False, False])
@@ -347,15 +386,23 @@ def x_of_temperature(t_table, x_table, temperature):
 
 @jit
 def lookup_kernel(fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t_table, x_table, f, temp, u, rho, s,
-                  channels, out, grads):
+                  channels, out, grads, cache):
     """Map value at (f, T, u = ln A, ρ, s): fine(ρ = 0) + coarse(ρ) - coarse(0), the backward-wave channels
     from the coarse table alone (module docstring); T [K] enters as x(T). ``grads`` (3, N_OUT): d/du, d/dρ,
     d/ds.
 
     Beyond the speed-ratio ends the response is held (full slip), except the friction loss, which is
     continued linearly in s (it grows with the sliding speed).
+
+    ``cache``: :data:`NO_CACHE`, or :func:`new_cache` for a series of lookups at mostly the same (f, T) (a
+    time step's): it keeps both tables' nodes contracted over (f, x) and starts over when (f, T) changes.
     """
     xt = x_of_temperature(t_table, x_table, temp)
+    key, fine_cache, fine_cached, coarse_cache, coarse_cached = cache
+    if key.size > 0 and not (key[0] == f and key[1] == xt):
+        key[0], key[1] = f, xt
+        fine_cached[:] = False
+        coarse_cached[:] = False
     n_out = out.size
     for c in range(n_out):
         out[c] = 0.0
@@ -374,10 +421,12 @@ def lookup_kernel(fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t
             n_fw += 1
     forward = forward[:n_fw]
     x = np.array([f, xt, u, 0.0, s])
-    _interp5(fine5, f_f, f_x, f_u, _RHO0, f_s, _FINE_CUBIC, x, forward, out, grads, np.zeros(n_fw, np.bool_))
+    _interp5(fine5, f_f, f_x, f_u, _RHO0, f_s, _FINE_CUBIC, x, forward, out, grads, np.zeros(n_fw, np.bool_),
+             fine_cache, fine_cached)
     # the standing-wave correction of the forward channels and the backward channels, in one pass
     x[3] = rho
-    _interp5(coarse, c_f, c_x, c_u, c_rho, c_s, _COARSE_CUBIC, x, channels, out, grads, ~backward)
+    _interp5(coarse, c_f, c_x, c_u, c_rho, c_s, _COARSE_CUBIC, x, channels, out, grads, ~backward, coarse_cache,
+             coarse_cached)
     lo, hi = f_s[0], f_s[f_s.size - 1]
     if s < lo or s > hi:
         # friction keeps growing with the sliding speed: continue it with the slope at the end
@@ -389,9 +438,9 @@ def lookup_kernel(fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t
         one = np.array([LOSS_FRICTION])
         plain = np.zeros(1, np.bool_)
         _interp5(fine5, f_f, f_x, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, xt, u, 0.0, edge]), one, near, g_tmp,
-                 plain)
+                 plain, fine_cache, fine_cached)
         _interp5(fine5, f_f, f_x, f_u, _RHO0, f_s, _FINE_CUBIC, np.array([f, xt, u, 0.0, inner]), one, far, g_tmp,
-                 plain)
+                 plain, fine_cache, fine_cached)
         for c in channels:
             if c == LOSS_FRICTION:
                 slope = (near[c] - far[c]) / (edge - inner)

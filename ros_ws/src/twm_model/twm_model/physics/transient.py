@@ -130,11 +130,14 @@ def _electrical(lam_tab, theta_tab, cp_tab, sensor_tab, c_sensor_tab, g_v, g_t, 
     out[8] = lam[1]
 
 
+_INV_FACTORIAL = 1.0 / np.array([math.factorial(k) for k in range(11)], float)
+
+
 @jit
-def _matmul(a, b, out):
-    """out = a @ b for small square matrices (explicit loops: no BLAS call, no allocation)."""
+def _matmul(a, b, out, rows):
+    """out[:rows] = (a @ b)[:rows] for small square matrices (explicit loops: no BLAS call, no allocation)."""
     n = a.shape[0]
-    for i in range(n):
+    for i in range(rows):
         for j in range(n):
             acc = 0.0
             for k in range(n):
@@ -144,9 +147,13 @@ def _matmul(a, b, out):
 
 @jit
 def _expm(a, out, work):
-    """out = exp(a) for a small real matrix: scaling to norm <= 1/4, degree-10 Taylor polynomial in Horner
-    form (truncation < 1e-14), squaring back. ``work`` is a scratch array of a's shape."""
+    """out = exp(a) for a small real augmented matrix a = [[J, g], [0, 0]] (last row zero; exp(a) then ends
+    in the row e_n): scaling to norm <= 1/4, the degree-10 Taylor polynomial (truncation < 1e-14) by
+    Paterson-Stockmeyer (5 products instead of Horner's 9), squaring back. ``work`` is a (4, n, n) scratch
+    array. Products skip the known last row.
+    """
     n = a.shape[0]
+    r = n - 1
     norm = 0.0
     for i in range(n):
         row = 0.0
@@ -155,17 +162,30 @@ def _expm(a, out, work):
         norm = max(norm, row)
     squarings = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
     scale = 1.0 / 2.0**squarings
-    for i in range(n):  # Horner: I + X (I + X/2 (I + ... (I + X/10)))
+    x, x2, x3, tmp = work[0], work[1], work[2], work[3]
+    for i in range(n):
         for j in range(n):
-            out[i, j] = a[i, j] * scale / 10.0 + (1.0 if i == j else 0.0)
-    for k in range(9, 0, -1):
-        _matmul(a, out, work)
+            x[i, j] = a[i, j] * scale
+            x2[i, j] = x3[i, j] = 0.0
+    _matmul(x, x, x2, r)
+    _matmul(x2, x, x3, r)
+    # T10(X) = C0 + X3 (C1 + X3 (C2 + X3 C3)), C_k = Σ_j X^j / (3k + j)!, j <= 2 (j <= 1 for C3)
+    inv = _INV_FACTORIAL
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = inv[9] * (1.0 if i == j else 0.0) + inv[10] * x[i, j]
+    for block in range(2, -1, -1):
+        _matmul(x3, out, tmp, r)
+        c0, c1, c2 = inv[3 * block], inv[3 * block + 1], inv[3 * block + 2]
         for i in range(n):
             for j in range(n):
-                out[i, j] = work[i, j] * scale / k + (1.0 if i == j else 0.0)
+                product = tmp[i, j] if i < r else 0.0
+                out[i, j] = product + c0 * (1.0 if i == j else 0.0) + c1 * x[i, j] + c2 * x2[i, j]
     for _ in range(squarings):
-        _matmul(out, out, work)
-        out[:, :] = work
+        _matmul(out, out, tmp, r)
+        for i in range(r):
+            for j in range(n):
+                out[i, j] = tmp[i, j]
 
 
 @jit
@@ -263,12 +283,13 @@ _T5, _TI5 = _basis()
 
 
 @jit
-def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, jac, channels):
+def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, jac, channels, cache):
     """Map lookup for the present wave and speed.
 
     Fills ``out`` and, when ``jac`` has shape (5, 5), the real Jacobian of the stator's modal contact force
     F = (F_c, F_s) and the interface torque τ (rows) with respect to Z = (Z_c, Z_s) and Ω (columns).
-    Returns (k₊, k₋, τ, dτ/dΩ) in the user frame, with F± = k± a± and a± = (Z_c ± iZ_s)/2.
+    Returns (k₊, k₋, τ, dτ/dΩ) in the user frame, with F± = k± a± and a± = (Z_c ± iZ_s)/2. ``cache``: see
+    :func:`opmap.lookup_kernel`.
     """
     n_out = opmap.N_OUT
     res = np.empty(n_out)
@@ -286,7 +307,7 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
     s = -sign * speed / crest
     fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t_table, x_table = maps
     lookup_kernel(fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t_table, x_table, freq, temp_r,
-                  np.log(amp), rho, s, channels, res, grads)
+                  np.log(amp), rho, s, channels, res, grads, cache)
     torque = sign * res[opmap.TORQUE]
     d_torque = -grads[2, opmap.TORQUE] / crest  # dτ/dΩ = sign · dτ/ds · (-sign / Ω_c)
     k_major = res[opmap.K_PLUS_RE] + 1j * res[opmap.K_PLUS_IM]
@@ -326,8 +347,8 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
                 ja[order[i], order[j]] = jw[i, j]
         work = np.empty((5, 5))
         jz = np.empty((5, 5))
-        _matmul(_T5, ja, work)
-        _matmul(work, _TI5, jz)
+        _matmul(_T5, ja, work, 5)
+        _matmul(work, _TI5, jz, 5)
         for i in range(5):
             for j in range(5):
                 jac[i, j] = jz[i, j]
@@ -386,7 +407,7 @@ _WAVE_CHANNELS = np.array([opmap.K_PLUS_RE, opmap.K_PLUS_IM, opmap.K_MINUS_RE, o
 
 @jit
 def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, freq, enabled, temp_s, temp_r,
-             crest_factor, a_min, fric, inertia, load, out):
+             crest_factor, a_min, fric, inertia, load, out, cache):
     """Integrate ``n_steps`` steps of ``dt`` [s] with constant drive and temperatures (see module docstring).
 
     With a wave, envelope, speed and angle y = (Z, Ω, θ) take exponential Rosenbrock-Euler steps together,
@@ -394,7 +415,8 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     for the stiff contact coupling and the sub-millisecond mechanical time constant J/|dτ/dΩ|), halving h
     while the wave or the speed ratio would change by more than MAX_CHANGE in one step. Without one, the
     envelope decays alone and the shaft is held or slides by plain friction (:func:`_implicit_speed`).
-    load = (constant, viscous, stiffness, spring_zero, external); out receives the last step's map outputs.
+    load = (constant, viscous, stiffness, spring_zero, external); out receives the last step's map outputs;
+    cache: an :func:`opmap.new_cache` of the maps (f and T are fixed over the call).
     """
     omega = 2.0 * np.pi * freq
     amp_v = max(abs(v_a), abs(v_b))
@@ -409,7 +431,7 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     jf = np.empty((5, 5))
     big = np.zeros((7, 7))
     e = np.empty((7, 7))
-    work = np.empty((7, 7))
+    work = np.empty((4, 7, 7))
     scale = np.empty(7)
     no_jac = np.empty((0, 0))
     detune = np.zeros((4, 4))
@@ -428,7 +450,7 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         speed = state[SPEED]
         angle = state[ANGLE]
         k_plus, k_minus, torque, d_torque = _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric,
-                                                     out, jf, _WAVE_CHANNELS)
+                                                     out, jf, _WAVE_CHANNELS, cache)
         wave = out[O_AMP] >= NO_WAVE * a_top
         t_load = load[0] + load[1] * speed + load[2] * (angle - load[3]) + load[4]
         # G_Z = c (Q + F(Z) + (ω² - Λ) Z), F(Z) = K Z with K = [[p, r], [-r, p]] (wave basis → c, s)
@@ -478,7 +500,7 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
             new_speed, new_angle = speed + e[4, 6], angle + e[5, 6]
         elif not locked:
             new_speed = _implicit_speed(speed, angle, h, inertia, load, fric, maps, freq, temp_r, z_new[0], z_new[1],
-                                        crest_factor, a_min, out, no_jac)
+                                        crest_factor, a_min, out, no_jac, cache)
             new_angle = angle + 0.5 * h * (speed + new_speed)
         crest = 2.0 * np.pi * freq * crest_factor * max(size, a_min)
         if abs(new_speed - speed) > MAX_CHANGE * crest and splittable:
@@ -504,7 +526,7 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     # every output channel (losses, rotor response, fractions) for the final state
     torque_out, load_out = out[O_TORQUE], out[O_LOAD]
     _contact(maps, freq, temp_r, state[ZC_RE] + 1j * state[ZC_IM], state[ZS_RE] + 1j * state[ZS_IM], state[SPEED],
-             crest_factor, a_min, fric, out, no_jac, ALL_CHANNELS)
+             crest_factor, a_min, fric, out, no_jac, ALL_CHANNELS, cache)
     if state[LOCKED] > 0.5:
         out[O_TORQUE] = torque_out
     out[O_LOAD] = load_out
@@ -512,7 +534,7 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
 
 @jit
 def _implicit_speed(speed, angle, dt, inertia, load, fric, maps, freq, temp_r, zc, zs, crest_factor, a_min, out,
-                    no_jac):
+                    no_jac, cache):
     """Backward Euler for J dΩ/dt = τ_int(Ω) - τ_load(Ω, θ) without a wave (τ_int: sliding friction, smoothed
     over 1 mrad/s): the root of the monotone g(x) = J (x - Ω)/dt - τ_int(x) + τ_load(x), by Newton's method
     safeguarded by bisection.
@@ -527,7 +549,7 @@ def _implicit_speed(speed, angle, dt, inertia, load, fric, maps, freq, temp_r, z
     x = speed
     for _ in range(60):
         torque, d_torque = _contact(maps, freq, temp_r, zc, zs, x, crest_factor, a_min, fric, out, no_jac,
-                                    _TORQUE_ONLY)[2:]
+                                    _TORQUE_ONLY, cache)[2:]
         g = inv * (x - speed) - torque + rest + slope * x
         if abs(g) <= 1e-9 * bound:
             break
@@ -584,6 +606,7 @@ class MotorSimulator:
                                    np.zeros((0, 0), complex) if no_sensor else np.ascontiguousarray(opmap_.c_sensor))
         self._electrical_out = np.empty(9, complex)
         self._maps = opmap_.kernel_arrays()
+        self._cache = opmap.new_cache(self._maps[0], self._maps[5])
         self._g_v = np.ascontiguousarray(opmap_.voltage, dtype=float)
         self._g_ts = np.ascontiguousarray(opmap_.temperature, dtype=float)
         self._settle_outputs()
@@ -628,7 +651,7 @@ class MotorSimulator:
         _advance(self.state, int(n_steps), self.dt, self._maps, self._g_v, self._g_ts, self._tables[0],
                  self._tables[1], complex(v_a), complex(v_b), self._frequency, self.drive is not None,
                  float(temps[0]), float(temps[1]), self._crest, self._a_min, self._fric, self.inertia, load,
-                 self.out)
+                 self.out, self._cache)
         elapsed = n_steps * self.dt
         self.time += elapsed
         self._refresh()
