@@ -123,6 +123,9 @@ class MotorModelNode(Node):
         self.pub_joint = self.create_publisher(JointState, "joint_states", 10)
         self.pub_temp = self.create_publisher(Temperature, "temperature", 10)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self._messages = {MotorState: MotorState(), ElectricalFeedback: ElectricalFeedback(), JointState: JointState(),
+                          Temperature: Temperature()}
+        self._lam_r_mean = self.map.lam_r.real.mean(axis=1)  # rotor eigenvalue, mean of the pair, per temperature
         self.sub_command = self.create_subscription(DriveCommand, "drive_command", self._on_command, 10)
         self.create_subscription(Float64, "load_torque", self._on_load_torque, 10)
         self.create_service(Reset, "reset", self._on_reset)
@@ -391,64 +394,66 @@ class MotorModelNode(Node):
         return MotorState.SOLVER_OK
 
     def _publish(self, ns):
-        sim = self.sim
+        """Publish the outputs at time ``ns`` to the topics that have subscribers (each message object is reused:
+        rclpy copies it on publish)."""
         stamp = self._time_msg(ns)
-        o = sim.out
-        e = sim.electrical()
-        losses = sim.losses()
-        st = sim.state
-        speed, position = float(st[transient.SPEED]), float(st[transient.ANGLE])
-        load = float(o[transient.O_LOAD])
+        for pub, fill in ((self.pub_state, self._fill_state), (self.pub_feedback, self._fill_feedback),
+                          (self.pub_joint, self._fill_joint), (self.pub_temp, self._fill_temperature)):
+            if pub.get_subscription_count() > 0:  # converting a message for no subscriber costs tens of µs
+                msg = self._messages[pub.msg_type]
+                msg.header.stamp = stamp
+                fill(msg)
+                pub.publish(msg)
+        if ns >= self._next_diag_ns:
+            self._publish_diagnostics(ns=ns)
+
+    def _fill_state(self, msg):
+        sim = self.sim
+        o, e, losses, st = sim.out, sim.electrical(), sim.losses(), sim.state
+        speed, load = float(st[transient.SPEED]), float(o[transient.O_LOAD])
         z, zr = sim.stator_modal, sim.rotor_modal()
         c = self.map.constants
-        plus, minus = 0.5 * (z[0] + 1j * z[1]), 0.5 * (z[0] - 1j * z[1])
-        rp, rm = 0.5 * (zr[0] + 1j * zr[1]), 0.5 * (zr[0] - 1j * zr[1])
+        plus, minus = abs(0.5 * (z[0] + 1j * z[1])), abs(0.5 * (z[0] - 1j * z[1]))
+        rp, rm = abs(0.5 * (zr[0] + 1j * zr[1])), abs(0.5 * (zr[0] - 1j * zr[1]))
         temps = sim.thermal.temperatures
-        lam_s = e["lam"]
-        lam_r = np.array([np.interp(temps[1], self.map.temperature, self.map.lam_r[:, k].real) for k in range(2)])
-        p_out = load * speed
-        msg = MotorState()
-        msg.header.stamp = stamp
-        msg.speed, msg.position, msg.load_torque = speed, position, load
+        p_in, p_out = float(e["input_power"]), load * speed
+        msg.speed, msg.position, msg.load_torque = speed, float(st[transient.ANGLE]), load
         msg.interface_torque = float(o[transient.O_TORQUE])
-        msg.input_power, msg.output_power = float(e["input_power"]), float(p_out)
-        msg.efficiency = float(p_out / e["input_power"]) if e["input_power"] > 0 and p_out > 0 else 0.0
+        msg.input_power, msg.output_power = p_in, p_out
+        msg.efficiency = p_out / p_in if p_in > 0 and p_out > 0 else 0.0
         msg.loss_dielectric, msg.loss_piezoelectric = float(losses.dielectric), float(losses.piezoelectric)
         msg.loss_stator, msg.loss_rotor = float(losses.stator), float(losses.rotor)
         msg.loss_polymer_normal, msg.loss_polymer_shear = float(losses.polymer_normal), float(losses.polymer_shear)
         msg.loss_friction = float(losses.friction)
-        msg.stator_amplitude = float(abs(c["w_s_mean"]) * (abs(plus) + abs(minus)))
-        msg.rotor_amplitude = float(abs(c["w_r_mean"]) * (abs(rp) + abs(rm)))
-        msg.standing_wave_ratio = float(min(abs(plus), abs(minus)) / max(abs(plus), abs(minus), 1e-300))
+        msg.stator_amplitude = float(abs(c["w_s_mean"]) * (plus + minus))
+        msg.rotor_amplitude = float(abs(c["w_r_mean"]) * (rp + rm))
+        msg.standing_wave_ratio = float(min(plus, minus) / max(plus, minus, 1e-300))
         msg.stator_modal = [float(z[0].real), float(z[0].imag), float(z[1].real), float(z[1].imag)]
         msg.rotor_modal = [float(zr[0].real), float(zr[0].imag), float(zr[1].real), float(zr[1].imag)]
         msg.rotor_height = float(o[transient.O_HEIGHT])
         msg.contact_fraction, msg.stick_fraction = float(o[transient.O_CONTACT]), float(o[transient.O_STICK])
         msg.drive_frequency = float(sim.frequency)
-        msg.stator_resonance = float(np.sqrt(lam_s.real.mean()) / (2 * np.pi))
-        msg.rotor_resonance = float(np.sqrt(lam_r.mean()) / (2 * np.pi))
+        lam_s = e["lam"]
+        msg.stator_resonance = math.sqrt(0.5 * float(lam_s[0].real + lam_s[1].real)) / (2 * math.pi)
+        msg.rotor_resonance = math.sqrt(float(np.interp(temps[1], self.map.temperature, self._lam_r_mean))) / (
+            2 * math.pi)
         msg.stator_temperature, msg.rotor_temperature, msg.housing_temperature = (float(t - KELVIN) for t in temps)
         msg.ambient_temperature = float(sim.thermal.ambient - KELVIN)
         msg.solver_status = self._status()
-        _send(self.pub_state, msg)
 
-        fb = ElectricalFeedback()
-        fb.header.stamp = stamp
-        for name, value in sim.terminals().items():
-            setattr(fb, name, value)
-        _send(self.pub_feedback, fb)
+    def _fill_feedback(self, msg):
+        for name, value in self.sim.terminals().items():
+            setattr(msg, name, value)
 
-        js = JointState()
-        js.header.stamp = stamp
-        js.name, js.position, js.velocity, js.effort = [self.joint_name], [position], [speed], [msg.interface_torque]
-        _send(self.pub_joint, js)
-        tm = Temperature()
-        tm.header.stamp = stamp
-        tm.header.frame_id = "stator_hub"
-        tm.temperature, tm.variance = msg.stator_temperature, 0.0
-        _send(self.pub_temp, tm)
-        if ns >= self._next_diag_ns:
-            self._publish_diagnostics(ns=ns, status=msg.solver_status)
+    def _fill_joint(self, msg):
+        st = self.sim.state
+        msg.name = [self.joint_name]
+        msg.position, msg.velocity = [float(st[transient.ANGLE])], [float(st[transient.SPEED])]
+        msg.effort = [float(self.sim.out[transient.O_TORQUE])]
+
+    def _fill_temperature(self, msg):
+        msg.header.frame_id = "stator_hub"
+        msg.temperature, msg.variance = float(self.sim.thermal.temperatures[0] - KELVIN), 0.0
 
     def _publish_diagnostics(self, ns=None, status=None, force=False):
         if ns is None:
@@ -521,13 +526,6 @@ def main(argv=None):
         node.destroy_node()
         rclpy.try_shutdown()
     return 0
-
-
-def _send(publisher, msg):
-    """Publish unless nobody listens: converting a message for no subscriber costs tens of µs, per topic and
-    period, which is most of a headless stepping run's time."""
-    if publisher.get_subscription_count() > 0:
-        publisher.publish(msg)
 
 
 def _spin(executor):
