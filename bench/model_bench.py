@@ -155,7 +155,7 @@ def main():
 
     cpu = fresh(realtime_cpu)
     free_ratio, rss = fresh(stepping_ratio, sync=False, sim_seconds=600.0)
-    slow_ratio, _ = fresh(stepping_ratio, sync=False, sim_seconds=300.0, publish_rate=10.0)
+    slow_ratio, _ = fresh(stepping_ratio, sync=False, sim_seconds=1800.0, publish_rate=10.0)
     lock_ratio, _ = fresh(stepping_ratio, sync=True, sim_seconds=30.0)
     rclpy.shutdown()
     figures = {"physics_step_us": round(step_us, 1), "kernel_realtime_factor_1khz": round(1e3 / step_us, 1),
