@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: 4766401c4b5713fa82b7ed51b7dddf7c36af9b63c3be24244056d38ee5e99e0b
+code_fingerprint: c24808e84a0cae611cf6f0d02db96a0219ee6b9a394494ec9d0973334ebb990d
 duration_s: 6.0
 messages: 4230
-mcap_bytes: 356829
+mcap_bytes: 357178
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
