@@ -422,12 +422,21 @@ class NodeRun:
                                f"{p.tail()}")
 
     def _wait(self, predicate, what, procs, timeout=None):
-        deadline = time.monotonic() + (timeout or self.start_timeout)
+        """Spin until ``predicate()``. After 5 s, every 10 s, say what is awaited and the last line of the
+        newest node's log (a model that builds its operating-point map first takes minutes)."""
+        start = shown = time.monotonic()
+        deadline = start + (timeout or self.start_timeout)
         while not predicate():
             self._check(procs)
-            if time.monotonic() > deadline:
+            now = time.monotonic()
+            if now > deadline:
                 raise RunError(f"timed out after {timeout or self.start_timeout:.0f} s waiting for {what}; logs in "
                                f"{self.run_dir / 'logs'}")
+            if self.progress and procs and now - start > 5.0 and now - shown > 10.0:
+                shown = now
+                last = procs[-1].tail(1).strip()
+                sys.stderr.write(f"waiting for {what} ({now - start:.0f} s); the {procs[-1].name} log says: "
+                                 f"{last[-150:]}\n")
             self.executor.spin_once(timeout_sec=0.02)
 
     def _call(self, client, request, what):
@@ -509,7 +518,6 @@ class NodeRun:
         last_progress = time.monotonic()
         self._event(0, {"t": 0.0, "kind": "start", "args": {"mode": self.mode}, "text": f"start: {self.name}"})
         bar = self._bar()
-        shown = time.monotonic()
         try:
             while True:
                 self.executor.spin_once(timeout_sec=0.05)
@@ -519,10 +527,6 @@ class NodeRun:
                 if tick is None or tick <= handled:
                     self._check(procs)
                     waited = time.monotonic() - last_progress
-                    if t0 is None and self.progress and waited > 5.0 and time.monotonic() - shown > 10.0:
-                        shown = time.monotonic()
-                        last = procs[-1].tail(1).strip()
-                        bar.write(f"waiting for the model to start stepping ({waited:.0f} s); its log says: {last[-150:]}")
                     if waited > (self.start_timeout if t0 is None else self.stall_timeout):
                         raise RunError(f"the model stopped stepping (no /clock tick for {waited:.0f} s after "
                                        f"t={0 if t0 is None else (handled - t0) / 1e9:.3f} s); logs in "
