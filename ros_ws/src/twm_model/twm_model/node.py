@@ -123,8 +123,12 @@ class MotorModelNode(Node):
         self.pub_joint = self.create_publisher(JointState, "joint_states", 10)
         self.pub_temp = self.create_publisher(Temperature, "temperature", 10)
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self._messages = {MotorState: MotorState(), ElectricalFeedback: ElectricalFeedback(), JointState: JointState(),
-                          Temperature: Temperature()}
+        # (publisher, its message, reused: rclpy copies it on publish, and what fills it)
+        self._outputs = ((self.pub_state, MotorState(), self._fill_state),
+                         (self.pub_feedback, ElectricalFeedback(), self._fill_feedback),
+                         (self.pub_joint, JointState(), self._fill_joint),
+                         (self.pub_temp, Temperature(), self._fill_temperature))
+        self._outputs[3][1].header.frame_id = "stator_hub"
         self._lam_r_mean = self.map.lam_r.real.mean(axis=1)  # rotor eigenvalue, mean of the pair, per temperature
         self.sub_command = self.create_subscription(DriveCommand, "drive_command", self._on_command, 10)
         self.create_subscription(Float64, "load_torque", self._on_load_torque, 10)
@@ -394,13 +398,10 @@ class MotorModelNode(Node):
         return MotorState.SOLVER_OK
 
     def _publish(self, ns):
-        """Publish the outputs at time ``ns`` to the topics that have subscribers (each message object is reused:
-        rclpy copies it on publish)."""
+        """Publish the outputs at time ``ns`` to the topics that have subscribers."""
         stamp = self._time_msg(ns)
-        for pub, fill in ((self.pub_state, self._fill_state), (self.pub_feedback, self._fill_feedback),
-                          (self.pub_joint, self._fill_joint), (self.pub_temp, self._fill_temperature)):
+        for pub, msg, fill in self._outputs:
             if pub.get_subscription_count() > 0:  # converting a message for no subscriber costs tens of µs
-                msg = self._messages[pub.msg_type]
                 msg.header.stamp = stamp
                 fill(msg)
                 pub.publish(msg)
@@ -452,7 +453,6 @@ class MotorModelNode(Node):
         msg.effort = [float(self.sim.out[transient.O_TORQUE])]
 
     def _fill_temperature(self, msg):
-        msg.header.frame_id = "stator_hub"
         msg.temperature, msg.variance = float(self.sim.thermal.temperatures[0] - KELVIN), 0.0
 
     def _publish_diagnostics(self, ns=None, status=None, force=False):

@@ -599,11 +599,12 @@ class MotorSimulator:
         self._crest = float(c["crest_factor"])
         self._fric = float(c["friction_torque"])
         self._a_min = float(opmap_.amplitude[0])
-        self._tables = (np.ascontiguousarray(opmap_.lam_s), np.ascontiguousarray(opmap_.theta))
+        # linear data over (drive level, stator temperature): Λ_s, Θ̃, C_p, Θ̃_sensor, C_sensor (empty: no sensor)
         no_sensor = opmap_.theta_sensor is None
-        self._electrical_tables = (*self._tables, np.ascontiguousarray(opmap_.cp),
-                                   np.zeros((0, 0, 2), complex) if no_sensor else np.ascontiguousarray(opmap_.theta_sensor),
-                                   np.zeros((0, 0), complex) if no_sensor else np.ascontiguousarray(opmap_.c_sensor))
+        self._tables = (np.ascontiguousarray(opmap_.lam_s), np.ascontiguousarray(opmap_.theta),
+                        np.ascontiguousarray(opmap_.cp),
+                        np.zeros((0, 0, 2), complex) if no_sensor else np.ascontiguousarray(opmap_.theta_sensor),
+                        np.zeros((0, 0), complex) if no_sensor else np.ascontiguousarray(opmap_.c_sensor))
         self._electrical_out = np.empty(9, complex)
         self._maps = opmap_.kernel_arrays()
         self._cache = opmap.new_cache(self._maps[0], self._maps[5])
@@ -672,18 +673,16 @@ class MotorSimulator:
     # ---- outputs ------------------------------------------------------------------------------------
     def linear(self):
         """(λ_s, Θ̃, C_p, Θ̃_sensor, C_sensor) at the present drive level and stator temperature."""
-        m = self.map
-        v = 0.0 if self.drive is None else max(self.drive.amplitude_a, self.drive.amplitude_b)
-        t = self.thermal.temperatures[0]
-        g_t, g_v = self._g_ts, self._g_v
-        lam = _bilinear(self._tables[0], g_v, g_t, v, t)
-        theta = _bilinear(self._tables[1], g_v, g_t, v, t)
-        cp = _bilinear(np.ascontiguousarray(m.cp), g_v, g_t, v, t)
-        if m.theta_sensor is None:
-            return lam, theta, cp, None, None
-        sens = _bilinear(np.ascontiguousarray(m.theta_sensor), g_v, g_t, v, t)
-        c_s = complex(_bilinear(np.ascontiguousarray(m.c_sensor), g_v, g_t, v, t))
-        return lam, theta, cp, sens, c_s
+        v, t = self._drive_level(), self.thermal.temperatures[0]
+        at = [_bilinear(table, self._g_v, self._g_ts, v, t) for table in self._tables if table.size > 0]
+        if len(at) == 3:  # no sensor electrode
+            return (*at, None, None)
+        lam, theta, cp, sens, c_s = at
+        return lam, theta, cp, sens, complex(c_s)
+
+    def _drive_level(self):
+        """Drive level the linear data are interpolated at: the larger phase amplitude [V], 0 with the output off."""
+        return 0.0 if self.drive is None else float(max(self.drive.amplitude_a, self.drive.amplitude_b))
 
     @property
     def stator_modal(self):
@@ -723,9 +722,8 @@ class MotorSimulator:
 
     def _compute_electrical(self):
         v = self.voltages()
-        level = 0.0 if self.drive is None else max(self.drive.amplitude_a, self.drive.amplitude_b)
         out = self._electrical_out
-        _electrical(*self._electrical_tables, self._g_v, self._g_ts, float(level), float(self.thermal.temperatures[0]),
+        _electrical(*self._tables, self._g_v, self._g_ts, self._drive_level(), float(self.thermal.temperatures[0]),
                     self.stator_modal, v, 2.0 * np.pi * self._frequency, out)
         return {
             "voltage": v, "current": out[:2].copy(), "sensor": None if self.map.theta_sensor is None else complex(out[2]),
