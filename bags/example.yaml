@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: c24808e84a0cae611cf6f0d02db96a0219ee6b9a394494ec9d0973334ebb990d
+code_fingerprint: 0103c48138d349bfd1dc9fe0d61737fe2cfa00746d1378bd64d4a62a3bf21d95
 duration_s: 6.0
-messages: 4230
-mcap_bytes: 357178
+messages: 4234
+mcap_bytes: 359291
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0

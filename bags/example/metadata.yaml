@@ -5,7 +5,7 @@ rosbag2_bagfile_information:
     nanoseconds: 6010000000
   starting_time:
     nanoseconds_since_epoch: 0
-  message_count: 4230
+  message_count: 4234
   topics_with_message_count:
   - topic_metadata:
       name: /twm/motor_state
@@ -28,7 +28,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_ac2a8193e017aad955873d9f0149dbbd56bd75487af5659624c924373fe6aacd
-    message_count: 602
+    message_count: 603
   - topic_metadata:
       name: /twm/electrical_feedback
       type: twm_msgs/msg/ElectricalFeedback
@@ -50,7 +50,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_1664dbfe1d706867a62f0fda6318ef22e9d6cf4283c2653f2d6f488c140371f9
-    message_count: 602
+    message_count: 603
   - topic_metadata:
       name: /twm/joint_states
       type: sensor_msgs/msg/JointState
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 602
+    message_count: 603
   - topic_metadata:
       name: /twm/temperature
       type: sensor_msgs/msg/Temperature
@@ -94,7 +94,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_72514a14126ab9f8a9abec974c78e5610a367b59db5da355ff1fb982d5bad4b8
-    message_count: 602
+    message_count: 603
   - topic_metadata:
       name: /twm/driver_command
       type: twm_msgs/msg/DriverCommand
@@ -230,7 +230,7 @@ rosbag2_bagfile_information:
       nanoseconds_since_epoch: 0
     duration:
       nanoseconds: 6010000000
-    message_count: 4230
+    message_count: 4234
   custom_data:
     scenario: example
     source: example.yaml
