@@ -31,6 +31,19 @@ def test_inputs_in_lockstep_are_waited_for_slower_ones_are_not():
     assert gate.offer_aux("encoder", 0.02) == ["fb2"]
 
 
+def test_the_first_step_waits_for_the_inputs_expected_to_deliver_it():
+    # at t = 0 nothing is known from stamps: an input whose publisher is on the graph is waited for, so the
+    # first update never depends on whether the model's temperature sample came before its feedback
+    gate = LockstepGate(True, ("encoder", "temperature"))
+    gate.expect(["temperature"])
+    gate.offer_command(0.0)
+    assert gate.offer_feedback(0.0, "fb0") == []
+    assert gate.waiting_for() == ["temperature"]
+    assert gate.offer_aux("temperature", 0.0) == ["fb0"]
+    gate.expect([])  # after the first step stamps decide
+    assert gate.aux_lockstep["temperature"] is True
+
+
 def test_a_newer_feedback_or_the_timeout_releases_a_waiting_one():
     gate = LockstepGate(True)
     gate.offer_feedback(0.01, "fb1")

@@ -46,6 +46,14 @@ class LockstepGate:
         self.pending = (t, payload)
         return ready + self._release()
 
+    def expect(self, names):
+        """Before the first step: the auxiliary inputs that will deliver a sample stamped with it (a publisher
+        of theirs is on the graph). The first step waits for those as for inputs in lockstep (nothing is
+        learnt from stamps yet); later steps learn it from the stamps."""
+        if self.last_t is None:
+            for name in self.aux_lockstep:
+                self.aux_lockstep[name] = name in names
+
     def offer_command(self, t):
         self.command_stamp = max(self.command_stamp, t)
         self.upstream_gone = False

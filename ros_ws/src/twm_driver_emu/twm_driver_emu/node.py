@@ -93,8 +93,8 @@ class DriverNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_subscription(DriverCommand, "driver_command", self._on_command, 10)
         self.create_subscription(ElectricalFeedback, "electrical_feedback", self._on_feedback, 10)
-        self.create_subscription(JointState, "joint_states", self._on_joint_states, 10)
-        self.create_subscription(Temperature, "temperature", self._on_temperature, 10)
+        self.sub_joint = self.create_subscription(JointState, "joint_states", self._on_joint_states, 10)
+        self.sub_temperature = self.create_subscription(Temperature, "temperature", self._on_temperature, 10)
         self.create_service(InjectFault, "inject_fault", self._on_inject_fault)
         self.create_timer(0.05, self._feedback_watchdog)
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -178,6 +178,10 @@ class DriverNode(Node):
                 self.pub_drive.publish(self.last_output[1])
                 self.pub_status.publish(self.last_output[2])
             return
+        if self.gate.last_t is None:  # the first step: which inputs will also deliver its sample
+            self.gate.expect([name for name, sub, used in (("temperature", self.sub_temperature, True),
+                                                           ("encoder", self.sub_joint, self.driver.encoder_enabled))
+                              if used and self.count_publishers(sub.topic_name) > 0])
         ready = self.gate.offer_feedback(t, msg)
         if self.gate.pending is not None and self.pending_since is None:
             self.pending_since = self.steady.now()
