@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: 0103c48138d349bfd1dc9fe0d61737fe2cfa00746d1378bd64d4a62a3bf21d95
+code_fingerprint: 717427b146d01afadf987ca29293008fcf4bf5e1492604c4aa850cf762b84ef8
 duration_s: 6.0
-messages: 4234
-mcap_bytes: 359291
+messages: 4230
+mcap_bytes: 356843
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
