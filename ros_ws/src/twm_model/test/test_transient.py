@@ -38,18 +38,44 @@ def _force_and_torque(sim, x, temperature):
 
 
 @pytest.mark.parametrize("norm", [1e-3, 0.3, 5.0, 60.0])
-def test_step_exponential_matches_scipy(norm):
-    """The step's 7x7 exponential of an augmented matrix [[J, g], [0, 0]] (scaling, Paterson-Stockmeyer,
-    squaring) against scipy.linalg.expm."""
+def test_step_phi1_matches_scipy(norm):
+    """The step's φ₁(A) = Σ A^k/(k+1)! of a 6x6 matrix (scaling, Paterson-Stockmeyer, squaring) against the
+    upper right block of scipy.linalg.expm([[A, I], [0, 0]]); a singular A (the angle column) included."""
     rng = np.random.default_rng(3)
-    for _ in range(10):
-        a = rng.standard_normal((7, 7))
-        a[6] = 0.0
+    for trial in range(10):
+        a = rng.standard_normal((6, 6))
+        if trial % 2:
+            a[:, 5] = 0.0  # θ does not act on the state without a spring load
         a *= norm / np.abs(a).sum(axis=1).max()
-        out = np.empty((7, 7))
-        transient._expm(a, out, np.empty((4, 7, 7)))
-        ref = scipy.linalg.expm(a)
+        out = np.empty((6, 6))
+        transient._phi1(a, out, np.empty((5, 6, 6)))
+        ref = scipy.linalg.expm(np.block([[a, np.eye(6)], [np.zeros((6, 12))]]))[:6, 6:]
         np.testing.assert_allclose(out, ref, rtol=0, atol=1e-11 * np.abs(ref).max())
+
+
+def test_reusing_the_step_jacobian_changes_the_motion_by_rounding_only(usr60):
+    """Keeping φ₁(hJ) while the state stays within JACOBIAN_REUSE of where J was taken, against a new J every
+    step: start-up, a load step, a frequency step, off and on again, at 1, 10 and 100 ms per call."""
+    runs = []
+    for reuse in (0.0, transient.JACOBIAN_REUSE):
+        sim = _simulator(usr60)
+        sim.jacobian_reuse = reuse
+        record = []
+        for drive, load, calls, per in [(_drive(usr60), transient.Load(), 100, 1),
+                                        (_drive(usr60), transient.Load(constant=0.3), 30, 10),
+                                        (_drive(usr60, offset=1000.0), transient.Load(viscous=0.01), 30, 10),
+                                        (None, transient.Load(), 10, 10),
+                                        (_drive(usr60, offset=200.0), transient.Load(), 30, 100)]:
+            sim.set_drive(drive)
+            sim.set_load(load)
+            for _ in range(calls):
+                sim.step(per)
+                record.append([sim.state[transient.SPEED], *np.abs(sim.stator_modal)])
+        runs.append(np.array(record))
+    fresh, reused = runs
+    scale = np.abs(fresh).max(axis=0)
+    assert scale[0] > 10.0  # it runs [rad/s]
+    assert np.all(np.abs(reused - fresh) <= 1e-6 * scale)
 
 
 def test_cached_lookups_equal_fresh_ones(usr60):

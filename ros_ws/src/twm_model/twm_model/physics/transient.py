@@ -15,8 +15,9 @@ State and equations (SI, kelvin):
   gives a sub-millisecond mechanical time constant, and the contact force depends on the speed ratio).
   The rotor's modal states and height are slaved (they settle in microseconds). dθ/dt = Ω.
 * Integration: y = (Z, Ω, θ) takes exponential Rosenbrock-Euler steps with the Jacobian of the whole
-  right-hand side (a 7x7 matrix exponential), exact for the linear part and stable for the stiff coupling
-  at any step; see :func:`_advance`.
+  right-hand side (φ₁ of the 6x6 step matrix), exact for the linear part and stable for the stiff coupling
+  at any step; φ₁ is kept while the state stays within :data:`JACOBIAN_REUSE` of where it was taken (near
+  a steady state; the right-hand side is new each step); see :func:`_advance`.
 * Unpowered (no wave), the rotor is held by static friction up to μ f_preload r (times the faces) — a
   defining feature of these motors — and slides with that torque beyond it (Karnopp stick-slip).
 * Temperatures: the three-node network of :mod:`.thermal`, heated by the loss breakdown; the stator
@@ -54,6 +55,8 @@ NO_WAVE = 1e-4
 #: Largest relative change of the stator wave over one envelope step, and the deepest step halving.
 MAX_CHANGE = 0.2
 MAX_SPLIT = 256
+#: The step keeps its Jacobian while the state stays this close (relative) to where it was taken (:func:`_advance`).
+JACOBIAN_REUSE = 1e-3
 
 
 @dataclass
@@ -130,14 +133,14 @@ def _electrical(lam_tab, theta_tab, cp_tab, sensor_tab, c_sensor_tab, g_v, g_t, 
     out[8] = lam[1]
 
 
-_INV_FACTORIAL = 1.0 / np.array([math.factorial(k) for k in range(11)], float)
+_INV_FACTORIAL = 1.0 / np.array([math.factorial(k) for k in range(12)], float)
 
 
 @jit
-def _matmul(a, b, out, rows):
-    """out[:rows] = (a @ b)[:rows] for small square matrices (explicit loops: no BLAS call, no allocation)."""
+def _matmul(a, b, out):
+    """out = a @ b for small square matrices (explicit loops: no BLAS call, no allocation)."""
     n = a.shape[0]
-    for i in range(rows):
+    for i in range(n):
         for j in range(n):
             acc = 0.0
             for k in range(n):
@@ -146,14 +149,13 @@ def _matmul(a, b, out, rows):
 
 
 @jit
-def _expm(a, out, work):
-    """out = exp(a) for a small real augmented matrix a = [[J, g], [0, 0]] (last row zero; exp(a) then ends
-    in the row e_n): scaling to norm <= 1/4, the degree-10 Taylor polynomial (truncation < 1e-14) by
-    Paterson-Stockmeyer (5 products instead of Horner's 9), squaring back. ``work`` is a (4, n, n) scratch
-    array. Products skip the known last row.
+def _phi1(a, phi, work):
+    """phi = φ₁(a) = Σ_k a^k / (k+1)! (= a⁻¹(e^a - I) for a regular a) of a small real matrix: scaling to
+    norm <= 1/4, the degree-10 Taylor polynomial (truncation < 1e-15) by Paterson-Stockmeyer (5 products
+    instead of Horner's 9), squaring back by φ₁(2X) = ½ φ₁(X) (e^X + I) with e^X = I + X φ₁(X).
+    ``work`` is a (5, n, n) scratch array.
     """
     n = a.shape[0]
-    r = n - 1
     norm = 0.0
     for i in range(n):
         row = 0.0
@@ -162,40 +164,49 @@ def _expm(a, out, work):
         norm = max(norm, row)
     squarings = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
     scale = 1.0 / 2.0**squarings
-    x, x2, x3, tmp = work[0], work[1], work[2], work[3]
+    x, x2, x3, tmp, e = work[0], work[1], work[2], work[3], work[4]
     for i in range(n):
         for j in range(n):
             x[i, j] = a[i, j] * scale
-            x2[i, j] = x3[i, j] = 0.0
-    _matmul(x, x, x2, r)
-    _matmul(x2, x, x3, r)
-    # T10(X) = C0 + X3 (C1 + X3 (C2 + X3 C3)), C_k = Σ_j X^j / (3k + j)!, j <= 2 (j <= 1 for C3)
+    _matmul(x, x, x2)
+    _matmul(x2, x, x3)
+    # T(X) = C0 + X3 (C1 + X3 (C2 + X3 C3)), C_k = Σ_j X^j / (3k + j + 1)!, j <= 2 (j <= 1 for C3)
     inv = _INV_FACTORIAL
     for i in range(n):
         for j in range(n):
-            out[i, j] = inv[9] * (1.0 if i == j else 0.0) + inv[10] * x[i, j]
+            phi[i, j] = inv[10] * (1.0 if i == j else 0.0) + inv[11] * x[i, j]
     for block in range(2, -1, -1):
-        _matmul(x3, out, tmp, r)
-        c0, c1, c2 = inv[3 * block], inv[3 * block + 1], inv[3 * block + 2]
+        _matmul(x3, phi, tmp)
+        c0, c1, c2 = inv[3 * block + 1], inv[3 * block + 2], inv[3 * block + 3]
         for i in range(n):
             for j in range(n):
-                product = tmp[i, j] if i < r else 0.0
-                out[i, j] = product + c0 * (1.0 if i == j else 0.0) + c1 * x[i, j] + c2 * x2[i, j]
-    for _ in range(squarings):
-        _matmul(out, out, tmp, r)
-        for i in range(r):
+                phi[i, j] = tmp[i, j] + c0 * (1.0 if i == j else 0.0) + c1 * x[i, j] + c2 * x2[i, j]
+    if squarings == 0:
+        return
+    _matmul(x, phi, e)
+    for i in range(n):
+        e[i, i] += 1.0
+    for k in range(squarings):
+        for i in range(n):
+            e[i, i] += 1.0
+        _matmul(phi, e, tmp)
+        for i in range(n):
+            e[i, i] -= 1.0
             for j in range(n):
-                out[i, j] = tmp[i, j]
+                phi[i, j] = 0.5 * tmp[i, j]
+        if k < squarings - 1:
+            _matmul(e, e, tmp)
+            e[:, :] = tmp
 
 
 @jit
 def _balance(a, d):
-    """Scale the step matrix ``a`` (7x7, y = (Z, Ω, θ, 1)) in place to D⁻¹ a D, D = diag(d) written to ``d``:
-    1 for Z and the augmented constant, one power of two g (exact in floating point) for Ω and θ.
+    """Scale the step's Jacobian ``a`` (6x6, y = (Z, Ω, θ)) in place to D⁻¹ a D, D = diag(d) written to
+    ``d``: 1 for Z, one power of two g (exact in floating point) for Ω and θ; φ₁(a) = D φ₁(D⁻¹ a D) D⁻¹.
 
-    exp(a) e₇ = D exp(D⁻¹ a D) e₇. The state mixes units (Z in m kg^½, Ω in rad/s): unbalanced, the
-    couplings Z → Ω and Ω → Z differ by ~1e16 and the norm that :func:`_expm` scales by is ~1e9 (some
-    thirty squarings more). g is their geometric balance, g² ≈ Σ|a[4, :4]| / Σ|a[:4, 4]|.
+    The state mixes units (Z in m kg^½, Ω in rad/s): unbalanced, the couplings Z → Ω and Ω → Z differ by
+    ~1e16 and the norm that :func:`_phi1` scales by is ~1e9 (some thirty squarings more). g is their
+    geometric balance, g² ≈ Σ|a[4, :4]| / Σ|a[:4, 4]|.
     """
     r = 0.0
     c = 0.0
@@ -205,12 +216,13 @@ def _balance(a, d):
     g = 1.0
     if 0.0 < c < np.inf and 0.0 < r < np.inf:
         g = 2.0 ** np.round(0.5 * np.log2(r / c))
-    for i in range(7):
+    n = a.shape[0]
+    for i in range(n):
         d[i] = g if i == 4 or i == 5 else 1.0
     if g == 1.0:
         return
     for i in range(4, 6):
-        for k in range(7):
+        for k in range(n):
             a[i, k] /= g
             a[k, i] *= g
 
@@ -347,8 +359,8 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
                 ja[order[i], order[j]] = jw[i, j]
         work = np.empty((5, 5))
         jz = np.empty((5, 5))
-        _matmul(_T5, ja, work, 5)
-        _matmul(work, _TI5, jz, 5)
+        _matmul(_T5, ja, work)
+        _matmul(work, _TI5, jz)
         for i in range(5):
             for j in range(5):
                 jac[i, j] = jz[i, j]
@@ -407,7 +419,7 @@ _WAVE_CHANNELS = np.array([opmap.K_PLUS_RE, opmap.K_PLUS_IM, opmap.K_MINUS_RE, o
 
 @jit
 def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, freq, enabled, temp_s, temp_r,
-             crest_factor, a_min, fric, inertia, load, out, cache):
+             crest_factor, a_min, fric, inertia, load, reuse, out, cache):
     """Integrate ``n_steps`` steps of ``dt`` [s] with constant drive and temperatures (see module docstring).
 
     With a wave, envelope, speed and angle y = (Z, Ω, θ) take exponential Rosenbrock-Euler steps together,
@@ -415,6 +427,12 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     for the stiff contact coupling and the sub-millisecond mechanical time constant J/|dτ/dΩ|), halving h
     while the wave or the speed ratio would change by more than MAX_CHANGE in one step. Without one, the
     envelope decays alone and the shaft is held or slides by plain friction (:func:`_implicit_speed`).
+
+    φ₁(h J) is kept while h and the wave/no-wave case stay the same and the state stays within ``reuse``
+    (relative) of where J was taken: |ΔZ| <= reuse |Z|, |ΔΩ| <= reuse Ω_c with Ω_c = 2π f crest_factor |Z|
+    the speed scale of the map (0: a new J every step). G is evaluated anew each step, so a fixed point is
+    one of the model whatever J the step used; near one the contact coefficients change little.
+
     load = (constant, viscous, stiffness, spring_zero, external); out receives the last step's map outputs;
     cache: an :func:`opmap.new_cache` of the maps (f and T are fixed over the call).
     """
@@ -429,10 +447,12 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         q[1] = theta[1, 0] * v_a + theta[1, 1] * v_b
     c = -1j / (2.0 * omega)
     jf = np.empty((5, 5))
-    big = np.zeros((7, 7))
-    e = np.empty((7, 7))
-    work = np.empty((4, 7, 7))
-    scale = np.empty(7)
+    jm = np.empty((6, 6))
+    phi = np.empty((6, 6))
+    work = np.empty((5, 6, 6))
+    scale = np.empty(6)
+    rhs = np.empty(6)
+    dy = np.empty(6)
     no_jac = np.empty((0, 0))
     detune = np.zeros((4, 4))
     _real(omega * omega - lam[0], detune, 0, 0)
@@ -443,52 +463,68 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     total = n_steps * dt
     elapsed = 0.0
     h = dt
+    ref_h = 0.0  # the step φ₁ was taken for (none yet)
+    ref_zc = ref_zs = 0j
+    ref_speed = 0.0
+    ref_wave = False
     while elapsed < total * (1.0 - 1e-12):
         h = min(h, total - elapsed)
         zc = state[ZC_RE] + 1j * state[ZC_IM]
         zs = state[ZS_RE] + 1j * state[ZS_IM]
         speed = state[SPEED]
         angle = state[ANGLE]
+        size = max(np.sqrt(abs(zc) ** 2 + abs(zs) ** 2), a_min)
+        crest = omega * crest_factor * size
+        fresh = not (h == ref_h and np.sqrt(abs(zc - ref_zc) ** 2 + abs(zs - ref_zs) ** 2) <= reuse * size
+                     and abs(speed - ref_speed) <= reuse * crest)
         k_plus, k_minus, torque, d_torque = _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric,
-                                                     out, jf, _WAVE_CHANNELS, cache)
+                                                     out, jf if fresh else no_jac, _WAVE_CHANNELS, cache)
         wave = out[O_AMP] >= NO_WAVE * a_top
+        if not fresh and wave != ref_wave:  # across the no-wave threshold: J changes form
+            fresh = True
+            _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, jf, _WAVE_CHANNELS, cache)
         t_load = load[0] + load[1] * speed + load[2] * (angle - load[3]) + load[4]
         # G_Z = c (Q + F(Z) + (ω² - Λ) Z), F(Z) = K Z with K = [[p, r], [-r, p]] (wave basis → c, s)
         p = 0.5 * (k_plus + k_minus)
         r = 0.5j * (k_plus - k_minus)
         g_c = c * (q[0] + p * zc + r * zs + (omega * omega - lam[0]) * zc)
         g_s_ = c * (q[1] - r * zc + p * zs + (omega * omega - lam[1]) * zs)
-        # J_ZZ = R(c) (J_F + diag(R(ω² - λ_c), R(ω² - λ_s))), J_ZΩ = R(c) dF/dΩ
-        _times_c(c, jf, detune, jg, js)
-        for i in range(7):
-            for j in range(7):
-                big[i, j] = 0.0
-        for i in range(4):
-            for j in range(4):
-                big[i, j] = h * jg[i, j]
-        big[0, 6] = h * g_c.real
-        big[1, 6] = h * g_c.imag
-        big[2, 6] = h * g_s_.real
-        big[3, 6] = h * g_s_.imag
-        if wave:  # J dΩ/dt = τ_int(Z, Ω) - τ_load(Ω, θ), dθ/dt = Ω
+        if fresh:
+            # h J: J_ZZ = R(c) (J_F + diag(R(ω² - λ_c), R(ω² - λ_s))), J_ZΩ = R(c) dF/dΩ; with a wave
+            # J dΩ/dt = τ_int(Z, Ω) - τ_load(Ω, θ), dθ/dt = Ω
+            _times_c(c, jf, detune, jg, js)
+            for i in range(6):
+                for j in range(6):
+                    jm[i, j] = 0.0
             for i in range(4):
-                big[i, 4] = h * js[i]
-                big[4, i] = h * jf[4, i] / inertia
-            big[4, 4] = h * (d_torque - load[1]) / inertia
-            big[4, 5] = -h * load[2] / inertia
-            big[4, 6] = h * (torque - t_load) / inertia
-            big[5, 4] = h
-            big[5, 6] = h * speed
-        _balance(big, scale)
-        _expm(big, e, work)
+                for j in range(4):
+                    jm[i, j] = h * jg[i, j]
+            if wave:
+                for i in range(4):
+                    jm[i, 4] = h * js[i]
+                    jm[4, i] = h * jf[4, i] / inertia
+                jm[4, 4] = h * (d_torque - load[1]) / inertia
+                jm[4, 5] = -h * load[2] / inertia
+                jm[5, 4] = h
+            _balance(jm, scale)
+            _phi1(jm, phi, work)
+            for i in range(6):
+                for j in range(6):
+                    phi[i, j] *= scale[i] / scale[j]
+            ref_h, ref_zc, ref_zs, ref_speed, ref_wave = h, zc, zs, speed, wave
+        rhs[0], rhs[1], rhs[2], rhs[3] = h * g_c.real, h * g_c.imag, h * g_s_.real, h * g_s_.imag
+        rhs[4] = h * (torque - t_load) / inertia if wave else 0.0
+        rhs[5] = h * speed if wave else 0.0
         for i in range(6):
-            e[i, 6] *= scale[i]
-        z_new[0] = zc + (e[0, 6] + 1j * e[1, 6])
-        z_new[1] = zs + (e[2, 6] + 1j * e[3, 6])
+            acc = 0.0
+            for j in range(6):
+                acc += phi[i, j] * rhs[j]
+            dy[i] = acc
+        z_new[0] = zc + (dy[0] + 1j * dy[1])
+        z_new[1] = zs + (dy[2] + 1j * dy[3])
         # error control: the coefficients are linearised over the step, so keep the relative change of the
         # wave and the change of the speed ratio small (start-up from rest, drive steps); halve the step until
         # they are
-        size = max(np.sqrt(abs(zc) ** 2 + abs(zs) ** 2), a_min)
         change = np.sqrt(abs(z_new[0] - zc) ** 2 + abs(z_new[1] - zs) ** 2)
         splittable = h > dt / MAX_SPLIT
         if change > MAX_CHANGE * size and splittable:
@@ -497,12 +533,11 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         locked = not wave and (state[LOCKED] > 0.5 or abs(speed) < 1e-9) and abs(t_load) <= fric
         new_speed, new_angle = 0.0, angle
         if wave:
-            new_speed, new_angle = speed + e[4, 6], angle + e[5, 6]
+            new_speed, new_angle = speed + dy[4], angle + dy[5]
         elif not locked:
             new_speed = _implicit_speed(speed, angle, h, inertia, load, fric, maps, freq, temp_r, z_new[0], z_new[1],
                                         crest_factor, a_min, out, no_jac, cache)
             new_angle = angle + 0.5 * h * (speed + new_speed)
-        crest = 2.0 * np.pi * freq * crest_factor * max(size, a_min)
         if abs(new_speed - speed) > MAX_CHANGE * crest and splittable:
             h *= 0.5
             continue
@@ -583,6 +618,12 @@ class MotorSimulator:
     forced_air : bool
     air_temperature : float, optional
         Cooling-air temperature [K] (default: ambient).
+
+    Attributes
+    ----------
+    jacobian_reuse : float
+        Relative change of the state within which a step keeps the last φ₁(hJ) (:data:`JACOBIAN_REUSE`;
+        0: a new Jacobian every step).
     """
 
     def __init__(self, opmap_, thermal, dt=1e-3, ambient=295.15, forced_air=False, air_temperature=None):
@@ -595,6 +636,7 @@ class MotorSimulator:
         self._frequency = float(opmap_.frequency.mean())  # carrier kept when the output is off
         self.load = Load()
         self.time = 0.0
+        self.jacobian_reuse = JACOBIAN_REUSE
         c = opmap_.constants
         self._crest = float(c["crest_factor"])
         self._fric = float(c["friction_torque"])
@@ -652,7 +694,7 @@ class MotorSimulator:
         _advance(self.state, int(n_steps), self.dt, self._maps, self._g_v, self._g_ts, self._tables[0],
                  self._tables[1], complex(v_a), complex(v_b), self._frequency, self.drive is not None,
                  float(temps[0]), float(temps[1]), self._crest, self._a_min, self._fric, self.inertia, load,
-                 self.out, self._cache)
+                 self.jacobian_reuse, self.out, self._cache)
         elapsed = n_steps * self.dt
         self.time += elapsed
         self._refresh()
