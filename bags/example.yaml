@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: 717427b146d01afadf987ca29293008fcf4bf5e1492604c4aa850cf762b84ef8
+code_fingerprint: 833839fb1044f897485a79d4a15e8e54b0fd1454efa731667f67cd33c6e2bb7d
 duration_s: 6.0
 messages: 4230
-mcap_bytes: 356843
+mcap_bytes: 357898
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
