@@ -16,8 +16,9 @@ State and equations (SI, kelvin):
   The rotor's modal states and height are slaved (they settle in microseconds). dθ/dt = Ω.
 * Integration: y = (Z, Ω, θ) takes exponential Rosenbrock-Euler steps with the Jacobian of the whole
   right-hand side (φ₁ of the 6x6 step matrix), exact for the linear part and stable for the stiff coupling
-  at any step; φ₁ is kept while the state stays within :data:`JACOBIAN_REUSE` of where it was taken (near
-  a steady state; the right-hand side is new each step); see :func:`_advance`.
+  at any step. While the state stays within :data:`JACOBIAN_REUSE` of where J was taken (near a steady
+  state) the step keeps φ₁ and takes the map's contact force and torque from their first-order expansion
+  about that point (an error of order JACOBIAN_REUSE², ~5e-8 of the motion); see :func:`_advance`.
 * Unpowered (no wave), the rotor is held by static friction up to μ f_preload r (times the faces) — a
   defining feature of these motors — and slides with that torque beyond it (Karnopp stick-slip).
 * Temperatures: the three-node network of :mod:`.thermal`, heated by the loss breakdown; the stator
@@ -55,7 +56,8 @@ NO_WAVE = 1e-4
 #: Largest relative change of the stator wave over one envelope step, and the deepest step halving.
 MAX_CHANGE = 0.2
 MAX_SPLIT = 256
-#: The step keeps its Jacobian while the state stays this close (relative) to where it was taken (:func:`_advance`).
+#: While the state stays this close (relative) to where the Jacobian was taken, the step keeps it and expands
+#: the contact about that point instead of a map lookup (:func:`_advance`).
 JACOBIAN_REUSE = 1e-3
 
 
@@ -428,10 +430,11 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     while the wave or the speed ratio would change by more than MAX_CHANGE in one step. Without one, the
     envelope decays alone and the shaft is held or slides by plain friction (:func:`_implicit_speed`).
 
-    φ₁(h J) is kept while h and the wave/no-wave case stay the same and the state stays within ``reuse``
-    (relative) of where J was taken: |ΔZ| <= reuse |Z|, |ΔΩ| <= reuse Ω_c with Ω_c = 2π f crest_factor |Z|
-    the speed scale of the map (0: a new J every step). G is evaluated anew each step, so a fixed point is
-    one of the model whatever J the step used; near one the contact coefficients change little.
+    J is kept while h and the wave/no-wave case stay the same, a wave is inside the map and the state stays
+    within ``reuse`` (relative) of where J was taken: |ΔZ| <= reuse |Z|, |ΔΩ| <= reuse Ω_c with
+    Ω_c = 2π f crest_factor |Z| the speed scale of the map (0: a new J every step). Meanwhile the contact
+    force F and torque τ in G are their first-order expansion about that point, F_ref + J_F ΔZ..., which J
+    already holds: no map lookup, and an error of order reuse² relative (a fixed point moves by as much).
 
     load = (constant, viscous, stiffness, spring_zero, external); out receives the last step's map outputs;
     cache: an :func:`opmap.new_cache` of the maps (f and T are fixed over the call).
@@ -447,6 +450,8 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         q[1] = theta[1, 0] * v_a + theta[1, 1] * v_b
     c = -1j / (2.0 * omega)
     jf = np.empty((5, 5))
+    d_state = np.empty(5)
+    d_contact = np.empty(5)
     jm = np.empty((6, 6))
     phi = np.empty((6, 6))
     work = np.empty((5, 6, 6))
@@ -467,6 +472,8 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     ref_zc = ref_zs = 0j
     ref_speed = 0.0
     ref_wave = False
+    ref_fc = ref_fs = 0j
+    ref_torque = 0.0
     while elapsed < total * (1.0 - 1e-12):
         h = min(h, total - elapsed)
         zc = state[ZC_RE] + 1j * state[ZC_IM]
@@ -475,20 +482,36 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         angle = state[ANGLE]
         size = max(np.sqrt(abs(zc) ** 2 + abs(zs) ** 2), a_min)
         crest = omega * crest_factor * size
-        fresh = not (h == ref_h and np.sqrt(abs(zc - ref_zc) ** 2 + abs(zs - ref_zs) ** 2) <= reuse * size
-                     and abs(speed - ref_speed) <= reuse * crest)
-        k_plus, k_minus, torque, d_torque = _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric,
-                                                     out, jf if fresh else no_jac, _WAVE_CHANNELS, cache)
-        wave = out[O_AMP] >= NO_WAVE * a_top
-        if not fresh and wave != ref_wave:  # across the no-wave threshold: J changes form
-            fresh = True
-            _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, jf, _WAVE_CHANNELS, cache)
+        major = 0.5 * max(abs(zc + 1j * zs), abs(zc - 1j * zs))
+        wave = major >= NO_WAVE * a_top
+        d_zc, d_zs, d_speed = zc - ref_zc, zs - ref_zs, speed - ref_speed
+        # near where J was taken, not across the no-wave threshold (J changes form) nor in a wave below the
+        # map (its torque blends into friction, steep in Ω)
+        fresh = not (h == ref_h and wave == ref_wave and (major >= a_min or not wave)
+                     and np.sqrt(abs(d_zc) ** 2 + abs(d_zs) ** 2) <= reuse * size and abs(d_speed) <= reuse * crest)
+        if fresh:
+            k_plus, k_minus, torque, d_torque = _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min,
+                                                         fric, out, jf, _WAVE_CHANNELS, cache)
+            # F(Z) = K Z with K = [[p, r], [-r, p]] (wave basis → c, s)
+            p = 0.5 * (k_plus + k_minus)
+            r = 0.5j * (k_plus - k_minus)
+            f_c, f_s = p * zc + r * zs, -r * zc + p * zs
+            ref_fc, ref_fs, ref_torque = f_c, f_s, torque
+        else:  # the map's first-order expansion about the reference, from the Jacobian it gave there
+            d_state[0], d_state[1], d_state[2], d_state[3], d_state[4] = (d_zc.real, d_zc.imag, d_zs.real,
+                                                                          d_zs.imag, d_speed)
+            for i in range(5):
+                acc = 0.0
+                for j in range(5):
+                    acc += jf[i, j] * d_state[j]
+                d_contact[i] = acc
+            f_c = ref_fc + (d_contact[0] + 1j * d_contact[1])
+            f_s = ref_fs + (d_contact[2] + 1j * d_contact[3])
+            torque = ref_torque + d_contact[4]
         t_load = load[0] + load[1] * speed + load[2] * (angle - load[3]) + load[4]
-        # G_Z = c (Q + F(Z) + (ω² - Λ) Z), F(Z) = K Z with K = [[p, r], [-r, p]] (wave basis → c, s)
-        p = 0.5 * (k_plus + k_minus)
-        r = 0.5j * (k_plus - k_minus)
-        g_c = c * (q[0] + p * zc + r * zs + (omega * omega - lam[0]) * zc)
-        g_s_ = c * (q[1] - r * zc + p * zs + (omega * omega - lam[1]) * zs)
+        # G_Z = c (Q + F(Z) + (ω² - Λ) Z)
+        g_c = c * (q[0] + f_c + (omega * omega - lam[0]) * zc)
+        g_s_ = c * (q[1] + f_s + (omega * omega - lam[1]) * zs)
         if fresh:
             # h J: J_ZZ = R(c) (J_F + diag(R(ω² - λ_c), R(ω² - λ_s))), J_ZΩ = R(c) dF/dΩ; with a wave
             # J dΩ/dt = τ_int(Z, Ω) - τ_load(Ω, θ), dθ/dt = Ω
@@ -622,8 +645,8 @@ class MotorSimulator:
     Attributes
     ----------
     jacobian_reuse : float
-        Relative change of the state within which a step keeps the last φ₁(hJ) (:data:`JACOBIAN_REUSE`;
-        0: a new Jacobian every step).
+        Relative change of the state within which a step keeps the last Jacobian and expands the contact
+        about where it was taken (:data:`JACOBIAN_REUSE`; 0: a new Jacobian and a map lookup every step).
     """
 
     def __init__(self, opmap_, thermal, dt=1e-3, ambient=295.15, forced_air=False, air_temperature=None):
