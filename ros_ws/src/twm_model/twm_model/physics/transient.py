@@ -751,8 +751,8 @@ class MotorSimulator:
 
     @property
     def stator_modal(self):
-        s = self.state
-        return np.array([s[ZC_RE] + 1j * s[ZC_IM], s[ZS_RE] + 1j * s[ZS_IM]])
+        """Stator pair (Z_c, Z_s) [m kg^½] (a copy)."""
+        return self.state[ZC_RE:ZS_IM + 1].view(np.complex128).copy()  # (Re, Im) pairs in the state's layout
 
     def voltages(self):
         """Fundamental phasors (V_A, V_B) applied [V]; zero with the output off."""
@@ -798,11 +798,11 @@ class MotorSimulator:
 
     def rotor_modal(self):
         """Rotor pair (Z_c, Z_s) from the slaved rotor waves b± = r± a± [m kg^½]."""
-        z = self.stator_modal
-        plus, minus = 0.5 * (z[0] + 1j * z[1]), 0.5 * (z[0] - 1j * z[1])
-        o = self.out
-        r_major = o[O_RP_RE] + 1j * o[O_RP_IM]
-        r_minor = o[O_RM_RE] + 1j * o[O_RM_IM]
+        zc, zs = (complex(z) for z in self.stator_modal)
+        plus, minus = 0.5 * (zc + 1j * zs), 0.5 * (zc - 1j * zs)
+        o = self.out.tolist()
+        r_major = complex(o[O_RP_RE], o[O_RP_IM])
+        r_minor = complex(o[O_RM_RE], o[O_RM_IM])
         forward = o[O_DOMINANT] > 0
         b_plus = (r_major if forward else r_minor) * plus
         b_minus = (r_minor if forward else r_major) * minus
