@@ -327,7 +327,7 @@ class MotorModelNode(Node):
             self._wait_for_peer(p("peer_timeout").value)
         while rclpy.ok():
             t = self.sim_ns
-            self.pub_clock.publish(Clock(clock=self._time_msg(t)))
+            self._publish_clock(t)
             with self._lock:
                 self._publish(t)
             if duration and t * 1e-9 >= duration - 1e-12:
@@ -344,7 +344,7 @@ class MotorModelNode(Node):
                                        " s: continuing with the last one")
                             break
                         if not self._sync.wait(min(left, 0.5)):  # a late peer may have missed the outputs
-                            self.pub_clock.publish(Clock(clock=self._time_msg(t)))
+                            self._publish_clock(t)
                             self._publish(t)
             with self._lock:
                 due = [c for c in self._pending if c[0] <= t]
@@ -396,6 +396,11 @@ class MotorModelNode(Node):
         if abs(o[transient.O_SRATIO]) < 0.02 and abs(o[transient.O_LOAD]) > 0:
             return MotorState.SOLVER_STALLED
         return MotorState.SOLVER_OK
+
+    def _publish_clock(self, ns):
+        """Stepping: publish /clock at ``ns`` if anybody listens (a use_sim_time node, a recorder)."""
+        if self.pub_clock.get_subscription_count() > 0:
+            self.pub_clock.publish(Clock(clock=self._time_msg(ns)))
 
     def _publish(self, ns):
         """Publish the outputs at time ``ns`` to the topics that have subscribers."""
