@@ -18,6 +18,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.duration import Duration
+from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions, install_signal_handlers
@@ -118,11 +119,15 @@ class MotorModelNode(Node):
         self.joint_name = p("joint_name").value
         self.command_timeout = p("command_timeout").value
 
-        self.pub_state = self.create_publisher(MotorState, "motor_state", 10)
-        self.pub_feedback = self.create_publisher(ElectricalFeedback, "electrical_feedback", 10)
-        self.pub_joint = self.create_publisher(JointState, "joint_states", 10)
-        self.pub_temp = self.create_publisher(Temperature, "temperature", 10)
-        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        # no publisher-side QoS event handlers: each is one more entity the executor walks on every wake-up
+        # (~100 per second in real time); a subscriber asking for incompatible QoS is warned on its own side
+        pub = lambda kind, topic: self.create_publisher(  # noqa: E731
+            kind, topic, 10, event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
+        self.pub_state = pub(MotorState, "motor_state")
+        self.pub_feedback = pub(ElectricalFeedback, "electrical_feedback")
+        self.pub_joint = pub(JointState, "joint_states")
+        self.pub_temp = pub(Temperature, "temperature")
+        self.pub_diag = pub(DiagnosticArray, "/diagnostics")
         # (publisher, its message, reused: rclpy copies it on publish, and what fills it)
         self._outputs = ((self.pub_state, MotorState(), self._fill_state),
                          (self.pub_feedback, ElectricalFeedback(), self._fill_feedback),
@@ -146,7 +151,7 @@ class MotorModelNode(Node):
         self._timed_out = False
         self._next_diag_ns = 0
         if self.mode == "stepping":
-            self.pub_clock = self.create_publisher(Clock, "/clock", 10)
+            self.pub_clock = pub(Clock, "/clock")
             self.sim_ns = 0
             self.paced = False
         else:
