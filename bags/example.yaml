@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: 833839fb1044f897485a79d4a15e8e54b0fd1454efa731667f67cd33c6e2bb7d
+code_fingerprint: d6d60afb68428f7fbf16b2afe10983f23e77db5b615b2aaf1a427a60d7737ead
 duration_s: 6.0
 messages: 4230
-mcap_bytes: 357898
+mcap_bytes: 358385
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
