@@ -53,7 +53,7 @@ def test_step_phi1_matches_scipy(norm):
         np.testing.assert_allclose(out, ref, rtol=0, atol=1e-11 * np.abs(ref).max())
 
 
-def test_reusing_the_step_jacobian_changes_the_motion_by_less_than_1e6(usr60):
+def test_reusing_the_step_jacobian_changes_the_motion_by_less_than_a_millionth(usr60):
     """Keeping J and expanding the contact about where it was taken while the state stays within
     JACOBIAN_REUSE (an error of order JACOBIAN_REUSE²), against a new J and a map lookup every step: start-up,
     a load step, a frequency step, off and on again, at 1, 10 and 100 ms per call. (Measured: 5e-8 of the
