@@ -57,7 +57,7 @@ def test_reusing_the_step_jacobian_changes_the_motion_by_less_than_a_millionth(u
     """Keeping J and expanding the contact about where it was taken while the state stays within
     JACOBIAN_REUSE (an error of order JACOBIAN_REUSE²), against a new J and a map lookup every step: start-up,
     a load step, a frequency step, off and on again, at 1, 10 and 100 ms per call. (Measured: 5e-8 of the
-    scale; a reuse of 1e-2 gives 2e-6, of 1e-1 1e-3, and fails.)"""
+    scale; a reuse of 1e-2 gives 1.8e-6, of 1e-1 1.4e-3, and fails.)"""
     runs = []
     for reuse in (0.0, transient.JACOBIAN_REUSE):
         sim = _simulator(usr60)
