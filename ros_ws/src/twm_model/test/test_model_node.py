@@ -1,5 +1,6 @@
-"""The twm_model node on a real graph: a model process in stepping mode and a peer node in this process that
-answers each ElectricalFeedback with a DriveCommand stamped like it (the lockstep of docs/DESIGN.md)."""
+"""The twm_model node on a real graph: a model process (stepping mode unless a test says otherwise) and a peer
+node in this process that answers each ElectricalFeedback with a DriveCommand stamped like it (the lockstep
+of docs/DESIGN.md)."""
 
 import math
 import os
@@ -61,8 +62,8 @@ def graph(tmp_path):
     peer = Peer()
     procs = []
 
-    def start(**params):
-        args = [BIN, "--ros-args", "-r", f"__ns:={NS}", "-p", "mode:=stepping"]
+    def start(mode="stepping", **params):
+        args = [BIN, "--ros-args", "-r", f"__ns:={NS}", "-p", f"mode:={mode}"]
         for k, v in params.items():
             args += ["-p", f"{k}:={str(v).lower() if isinstance(v, bool) else v}"]
         log = open(tmp_path / f"model{len(procs)}.log", "w")  # a file, never a pipe nobody drains
@@ -163,6 +164,23 @@ def test_bad_commands_are_rejected_with_diagnostics_and_stale_ones_drop_the_driv
     assert "amplitude_a" in reasons and "frequency" in reasons
     assert any("timed out" in msg for msg, _ in texts)
     assert graph.states[-1].input_power == 0.0  # drive off
+
+
+def test_in_real_time_the_node_takes_each_period_s_commands_and_rejects_bad_ones(graph):
+    """Real time on the wall clock, where the node takes the commands in its time loop (docs/DESIGN.md)."""
+    graph.command = _command()
+    graph.start(mode="realtime", command_timeout=0.3)
+    graph.spin_until(lambda: graph.states and graph.states[-1].speed > 1.0)
+    assert graph.states[-1].drive_frequency == 40.8e3
+    graph.command = _command(frequency=10e3)
+    n = len(graph.diagnostics)
+    rejected = lambda: [s for d in graph.diagnostics[n:] for s in d.status if "rejected" in s.message]  # noqa: E731
+    graph.spin_until(rejected)
+    assert "frequency" in {kv.key: kv.value for kv in rejected()[0].values}["last_rejection"]
+    assert graph.states[-1].speed > 1.0 and graph.states[-1].drive_frequency == 40.8e3  # the last good drive
+    graph.silent = True  # stale after command_timeout (rejected commands never refreshed it)
+    graph.spin_until(lambda: graph.states[-1].input_power == 0.0)
+    assert any("timed out" in s.message for d in graph.diagnostics[n:] for s in d.status)
 
 
 def test_joint_state_velocity_is_the_derivative_of_position(graph):

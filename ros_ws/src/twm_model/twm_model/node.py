@@ -17,6 +17,7 @@ import rclpy.executors
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.callback_groups import CallbackGroup
 from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
@@ -37,6 +38,24 @@ from .physics.thermal import load_parameters
 KELVIN = 273.15
 #: Largest drive amplitude accepted [V peak] (the Shinsei driver's ~150 V_p with margin; Table 5.1 ends at 200).
 MAX_AMPLITUDE = 400.0
+
+
+class TakenByTheNode(CallbackGroup):
+    """Callback group of the entities the node takes itself, in its time loop: never run by an executor.
+
+    An rclpy executor rebuilds its wait set in Python on every wake-up, and wakes twice per message (~1 ms
+    of CPU per DriveCommand here, docs/DESIGN.md); a command only takes effect at the next publish period
+    anyway, so in real time the node takes it there.
+    """
+
+    def can_execute(self, entity):
+        return False
+
+    def beginning_execution(self, entity):
+        return False
+
+    def ending_execution(self, entity):
+        pass
 
 
 def _stamp_to_ns(stamp):
@@ -135,7 +154,11 @@ class MotorModelNode(Node):
                          (self.pub_temp, Temperature(), self._fill_temperature))
         self._outputs[3][1].header.frame_id = "stator_hub"
         self._lam_r_mean = self.map.lam_r.real.mean(axis=1)  # rotor eigenvalue, mean of the pair, per temperature
-        self.sub_command = self.create_subscription(DriveCommand, "drive_command", self._on_command, 10)
+        # real time: taken at each period's start by _tick (TakenByTheNode); stepping: by the executor, whose
+        # callback wakes the lockstep at once
+        self.sub_command = self.create_subscription(
+            DriveCommand, "drive_command", self._on_command, 10,
+            callback_group=TakenByTheNode() if self.mode == "realtime" else None)
         self.create_subscription(Float64, "load_torque", self._on_load_torque, 10)
         self.create_service(Reset, "reset", self._on_reset)
         self.create_service(SetLoad, "set_load", self._on_set_load)
@@ -197,6 +220,14 @@ class MotorModelNode(Node):
             # a rejected command still answers the lockstep for its time; pending and stamp change together
             self._latest_stamp_ns = max(self._latest_stamp_ns, stamp)
             self._sync.notify_all()
+
+    def _take_commands(self):
+        """Real time: run :meth:`_on_command` on each DriveCommand received since the last period (the
+        subscription's history, 10, bounds how many; the last one decides the drive)."""
+        sub = self.sub_command
+        with sub.handle:
+            while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+                self._on_command(taken[0])
 
     def _apply_drive(self, drive):
         self.sim.set_drive(drive)
@@ -288,6 +319,7 @@ class MotorModelNode(Node):
         if n <= 0:
             return
         self._last_tick_ns += int(n * self.sim.dt * 1e9)
+        self._take_commands()
         with self._lock:
             if (self.command_timeout > 0 and self._last_command_ns is not None and self.sim.drive is not None
                     and (now - self._last_command_ns) * 1e-9 > self.command_timeout):
