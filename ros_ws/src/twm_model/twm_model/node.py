@@ -364,7 +364,6 @@ class MotorModelNode(Node):
             self._wait_for_peer(p("peer_timeout").value)
         while rclpy.ok():
             t = self.sim_ns
-            self._publish_clock(t)
             with self._lock:
                 self._publish(t)
             if duration and t * 1e-9 >= duration - 1e-12:
@@ -381,7 +380,6 @@ class MotorModelNode(Node):
                                        " s: continuing with the last one")
                             break
                         if not self._sync.wait(min(left, 0.5)):  # a late peer may have missed the outputs
-                            self._publish_clock(t)
                             self._publish(t)
             with self._lock:
                 due = [c for c in self._pending if c[0] <= t]
@@ -434,14 +432,12 @@ class MotorModelNode(Node):
             return MotorState.SOLVER_STALLED
         return MotorState.SOLVER_OK
 
-    def _publish_clock(self, ns):
-        """Stepping: publish /clock at ``ns`` if anybody listens (a use_sim_time node, a recorder)."""
-        if self.pub_clock.get_subscription_count() > 0:
-            self.pub_clock.publish(Clock(clock=self._time_msg(ns)))
-
     def _publish(self, ns):
-        """Publish the outputs at time ``ns`` to the topics that have subscribers."""
+        """Publish the outputs at time ``ns`` (in stepping mode /clock first) to the topics that have
+        subscribers."""
         stamp = self._time_msg(ns)
+        if self.mode == "stepping" and self.pub_clock.get_subscription_count() > 0:
+            self.pub_clock.publish(Clock(clock=stamp))
         for pub, msg, fill in self._outputs:
             if pub.get_subscription_count() > 0:  # converting a message for no subscriber costs tens of µs
                 msg.header.stamp = stamp
