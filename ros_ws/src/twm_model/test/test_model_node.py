@@ -12,8 +12,10 @@ import time
 import numpy as np
 import pytest
 import rclpy
+from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from twm_model.physics import steady_state
@@ -181,6 +183,24 @@ def test_in_real_time_the_node_takes_each_period_s_commands_and_rejects_bad_ones
     graph.silent = True  # stale after command_timeout (rejected commands never refreshed it)
     graph.spin_until(lambda: graph.states[-1].input_power == 0.0)
     assert any("timed out" in s.message for d in graph.diagnostics[n:] for s in d.status)
+
+
+def test_with_use_sim_time_the_node_follows_clock_and_takes_the_commands(graph):
+    """Real time on /clock: an executor timer runs the period, which takes the commands as on the wall clock."""
+    clock = graph.create_publisher(Clock, "/clock", 10)
+    graph.command = _command()
+    graph.start(mode="realtime", use_sim_time=True)
+    now_ns = 0
+
+    def advance():  # 10 ms of ROS time per spin of the peer
+        nonlocal now_ns
+        now_ns += 10_000_000
+        clock.publish(Clock(clock=Time(sec=now_ns // 1_000_000_000, nanosec=now_ns % 1_000_000_000)))
+        return bool(graph.states) and graph.states[-1].speed > 1.0
+
+    graph.spin_until(advance)
+    assert 0.0 < graph.sim_time() <= now_ns * 1e-9  # stamped on /clock's time, not the wall clock's
+    assert graph.states[-1].drive_frequency == 40.8e3
 
 
 def test_joint_state_velocity_is_the_derivative_of_position(graph):
