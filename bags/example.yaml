@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: d6d60afb68428f7fbf16b2afe10983f23e77db5b615b2aaf1a427a60d7737ead
+code_fingerprint: c2181c39202e305094495ca2d15b3f91109570f4a5925472212445873139b577
 duration_s: 6.0
 messages: 4230
-mcap_bytes: 358385
+mcap_bytes: 357591
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
