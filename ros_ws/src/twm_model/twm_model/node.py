@@ -139,7 +139,8 @@ class MotorModelNode(Node):
         self.command_timeout = p("command_timeout").value
 
         # no publisher-side QoS event handlers: each is one more entity the executor walks on every wake-up
-        # (~100 per second in real time); a subscriber asking for incompatible QoS is warned on its own side
+        # (twice per lockstep command in stepping); a subscriber asking for incompatible QoS is warned on its
+        # own side
         pub = lambda kind, topic: self.create_publisher(  # noqa: E731
             kind, topic, 10, event_callbacks=PublisherEventCallbacks(use_default_callbacks=False))
         self.pub_state = pub(MotorState, "motor_state")
