@@ -1,10 +1,10 @@
 made_by: bags/make_example_bag.py
 scenario: example
 mode: stepping
-code_fingerprint: c2181c39202e305094495ca2d15b3f91109570f4a5925472212445873139b577
+code_fingerprint: 037922c6f98fdbddeaddeda77546bcb4742f356e7dc16c0e081682a71b748030
 duration_s: 6.0
 messages: 4230
-mcap_bytes: 357591
+mcap_bytes: 357331
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0
