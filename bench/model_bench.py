@@ -30,10 +30,10 @@ import rclpy  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from sensor_msgs.msg import Temperature  # noqa: E402
 
-from twm_model.physics import opmap, transient  # noqa: E402
 from twm_model.physics.drive import Drive  # noqa: E402
-from twm_model.physics.presets import load_preset  # noqa: E402
-from twm_model.physics.thermal import load_parameters  # noqa: E402
+from twm_model.physics.realtime import opmap, transient  # noqa: E402
+from twm_model.physics.realtime.thermal import load_parameters  # noqa: E402
+from twm_model.physics.structure.presets import load_preset  # noqa: E402
 from twm_msgs.msg import DriveCommand, ElectricalFeedback, MotorState  # noqa: E402
 
 BIN = os.path.join(os.path.dirname(sys.executable), "twm_model")

@@ -14,10 +14,10 @@ import time
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-from twm_model.physics import nonideal, nonideal_solver  # noqa: E402
+from twm_model.physics.contact.nonideal_wave import WaveGrid  # noqa: E402
 from twm_model.physics.drive import Drive  # noqa: E402
-from twm_model.physics.motor import build_motor  # noqa: E402
-from twm_model.physics.nonideal_wave import WaveGrid  # noqa: E402
+from twm_model.physics.steady_state import nonideal, nonideal_solver  # noqa: E402
+from twm_model.physics.structure.motor import build_motor  # noqa: E402
 
 
 def median_ms(func, repeat):

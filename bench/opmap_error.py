@@ -1,6 +1,6 @@
 """Error of the operating-point map against the full model on a held-out grid (issue 6, requirement 1).
 
-The comparison (held-out points, error measures, rated values) is :mod:`twm_model.physics.opmap_check`; this
+The comparison (held-out points, error measures, rated values) is :mod:`twm_model.reports.opmap_check`; this
 script prints it, apart for the pure traveling wave (the motor's normal operation: ρ ≈ 0.002 at 90°) and
 with a standing part (phase control, one phase off). Ends with one JSON line. Target: <= 2 % of rated speed
 and torque.
@@ -12,7 +12,7 @@ import os
 
 import numpy as np
 
-from twm_model.physics.opmap_check import evaluate
+from twm_model.reports.opmap_check import evaluate
 
 
 def main(argv=None):

@@ -15,9 +15,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from twm_model.physics import ideal_solver, steady_state  # noqa: E402
 from twm_model.physics.drive import Drive  # noqa: E402
-from twm_model.physics.motor import build_motor  # noqa: E402
+from twm_model.physics.steady_state import ideal as steady_state
+from twm_model.physics.steady_state import ideal_solver  # noqa: E402
+from twm_model.physics.structure.motor import build_motor  # noqa: E402
 
 
 def median_ms(func, repeat):

@@ -1,6 +1,6 @@
 """Test helper: long warm-up runs of the motor physics driven by the driver logic, in one process, no ROS.
 
-The same pieces as the two nodes — :class:`twm_model.physics.transient.MotorSimulator` and
+The same pieces as the two nodes — :class:`twm_model.physics.realtime.transient.MotorSimulator` and
 :class:`twm_driver_emu.driver.Driver`, exchanging what ElectricalFeedback and DriveCommand carry once per
 control period — without the middleware, so that an hour of motor time takes about a minute. Used for the
 thermal narrative of Figure 3.41 over longer runs than the real-node tests can afford.
@@ -11,10 +11,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from twm_driver_emu.driver import Command, Driver, Feedback, load_config
-from twm_model.physics import opmap, thermal
 from twm_model.physics.drive import Drive
-from twm_model.physics.presets import load_preset
-from twm_model.physics.transient import MotorSimulator
+from twm_model.physics.realtime import opmap, thermal
+from twm_model.physics.realtime.transient import MotorSimulator
+from twm_model.physics.structure.presets import load_preset
 
 KELVIN = 273.15
 

@@ -23,7 +23,7 @@ setup(
     name=package_name,
     version="0.1.0",
     packages=python_packages(package_name),
-    package_data={package_name: ["physics/data/reference/*.csv", "physics/presets/*.yaml"]},
+    package_data={package_name: ["physics/data/reference/*.csv", "physics/structure/presets/*.yaml"]},
     data_files=[
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),

@@ -10,7 +10,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from twm_model.physics.contact import Interface
+from twm_model.physics.contact.interface import Interface
 
 
 def make_motor(two_sided=False, q_p=120.0):

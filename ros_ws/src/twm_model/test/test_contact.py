@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from twm_model.physics.contact import Interface, Kinematics, march, simpson_weights
+from twm_model.physics.contact.interface import Interface, Kinematics, march, simpson_weights
 
 
 def _kinematics(time_fn, n_steps, omega, overlap=(0, 0.0), rate=(0, 0.0), delta=(0, 0.0), delta_rate=(0, 0.0)):

@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 
-from twm_model.physics import ideal_solver, steady_state
 from twm_model.physics.drive import Drive
+from twm_model.physics.steady_state import ideal as steady_state
+from twm_model.physics.steady_state import ideal_solver
 
 DRIVE = Drive.symmetric(150.0, 40.8e3)
 

@@ -18,9 +18,9 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from twm_model.physics import steady_state
 from twm_model.physics.drive import Drive
-from twm_model.physics.motor import build_motor
+from twm_model.physics.steady_state import ideal as steady_state
+from twm_model.physics.structure.motor import build_motor
 from twm_msgs.msg import DriveCommand, ElectricalFeedback, MotorState
 
 pytestmark = pytest.mark.ros

@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from twm_model.physics import nonideal, nonideal_solver, steady_state
+from twm_model.physics.contact.nonideal_wave import WaveGrid
 from twm_model.physics.drive import Drive
-from twm_model.physics.nonideal_wave import WaveGrid
+from twm_model.physics.steady_state import ideal as steady_state
+from twm_model.physics.steady_state import nonideal, nonideal_solver
 
 DRIVE = Drive.symmetric(150.0, 40.8e3)
 GRID = WaveGrid((1, 3, 5), 50, 250)

@@ -4,10 +4,10 @@ the ideal/non-ideal comparison of 5.5.1. The figures are printed (pytest -s) for
 import numpy as np
 import pytest
 
-from twm_model import validation
-from twm_model.physics import nonideal
 from twm_model.physics.drive import Drive
-from twm_model.physics.motor import build_motor
+from twm_model.physics.steady_state import nonideal
+from twm_model.physics.structure.motor import build_motor
+from twm_model.reports import validation
 
 RPM = 2 * np.pi / 60
 PHASES_DEG = [90, 75, 60, 45, 30, 15, 5, -5, -15, -30, -45, -60, -75, -90]

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 import yaml
 
-from twm_model.physics import opmap, opmap_check
-from twm_model.physics.nonideal_wave import WaveGrid
+from twm_model.physics.contact.nonideal_wave import WaveGrid
+from twm_model.physics.realtime import opmap
+from twm_model.reports import opmap_check
 
 #: A map small enough to build in seconds, for the cache tests.
 TINY = opmap.MapSpec(frequency_points=3, temperature_points=3, amplitude_points=4, amplitude_span=10.0,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from twm_model.physics import performance
+from twm_model.physics.steady_state import performance
 
 
 def test_complex_stiffness_oscillator_matches_equivalent_viscous_time_solution():

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from twm_model.physics.materials import (
+from twm_model.physics.structure.materials import (
     SHIFT_LOG_AT,
     SHIFT_T_C,
     TABLE_3_6,

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from twm_model.physics.motor import build_motor, quasistatic_capacitance, sensor_voltage
-from twm_model.physics.presets import load_preset
 from twm_model.physics.reference_data import stator_admittance, table_5_4
+from twm_model.physics.structure.motor import build_motor, quasistatic_capacitance, sensor_voltage
+from twm_model.physics.structure.presets import load_preset
 
 ROWS = sorted(table_5_4().items())
 
@@ -162,7 +162,7 @@ def test_drive_level_scales_coupling_and_capacitance():
 # --------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("name", ["mock_shinsei", "one_sided", "two_sided", "usr60"])
 def test_keff_against_table_3_4_within_the_tooth_stiffness_tolerance(name):
-    from twm_model.physics.fit_geometry import keff_constraint
+    from twm_model.reports.fit_geometry import keff_constraint
 
     c = keff_constraint(load_preset(name))
     assert c["ok"], c
@@ -174,7 +174,7 @@ def test_keff_against_table_3_4_within_the_tooth_stiffness_tolerance(name):
 def test_keff_definition_reduces_to_the_single_mode_formula_for_an_ideal_pair():
     from dataclasses import replace
 
-    from twm_model.physics.fit_geometry import keff_pct
+    from twm_model.reports.fit_geometry import keff_pct
 
     p = load_preset("mock_shinsei")
     ideal = replace(p, stator_modal=replace(p.stator_modal, delta_f=0.0, mode_rotation=0.0))
@@ -187,7 +187,7 @@ def test_keff_definition_reduces_to_the_single_mode_formula_for_an_ideal_pair():
 
 
 def test_neglected_tooth_stiffness_raises_the_mock_keff_and_barely_moves_the_symmetric():
-    from twm_model.physics.fit_geometry import tooth_stiffness_bias
+    from twm_model.reports.fit_geometry import tooth_stiffness_bias
 
     mock = tooth_stiffness_bias(load_preset("mock_shinsei"), 39.742 / 38.975)
     sym = tooth_stiffness_bias(load_preset("one_sided"), 29.134 / 28.935)
@@ -198,7 +198,7 @@ def test_neglected_tooth_stiffness_raises_the_mock_keff_and_barely_moves_the_sym
 
 @pytest.mark.parametrize("name", ["usr60", "mock_shinsei", "one_sided", "two_sided"])
 def test_every_rotor_b09_mode_is_lip_dominated(name):
-    from twm_model.physics.fit_geometry import flange_bulge, lip_flange_ratio
+    from twm_model.reports.fit_geometry import flange_bulge, lip_flange_ratio
 
     p = load_preset(name)
     for k in p.rotor_keys:
@@ -209,7 +209,7 @@ def test_every_rotor_b09_mode_is_lip_dominated(name):
 
 def test_rotor_flange_is_the_thinnest_lip_dominated_one():
     # fit_geometry's criterion: 0.1 mm thinner (lip width refitted to f_R-R) and the tallest rotor's flange bulges
-    from twm_model.physics import fit_geometry as fg
+    from twm_model.reports import fit_geometry as fg
 
     data = fg.raw("usr60")
     fl = fg._seg(data, "rotor", "outer_flange")["layers"][0]

@@ -1,7 +1,7 @@
 """The plot command writes a PNG of a preset's cross-sections and B0,9 mode shapes."""
 
-from twm_model.physics.fit_geometry import main as fit_main
-from twm_model.physics.plots import main
+from twm_model.reports.fit_geometry import main as fit_main
+from twm_model.reports.plots import main
 
 
 def test_plot_command_writes_png(tmp_path):

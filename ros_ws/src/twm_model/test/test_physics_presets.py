@@ -6,8 +6,8 @@ import math
 import pytest
 import yaml
 
-from twm_model.physics.presets import PresetError, _read, list_presets, load_preset, parse_preset
 from twm_model.physics.reference_data import rotor_fem_khz, table_5_4
+from twm_model.physics.structure.presets import PresetError, _read, list_presets, load_preset, parse_preset
 
 
 def test_all_presets_load_with_every_rotor():

@@ -8,9 +8,9 @@ from scipy import special as sp
 from scipy.linalg import eig
 from scipy.optimize import brentq
 
-from twm_model.physics.cross_section import CrossSection, Layer, Segment
-from twm_model.physics.materials import IsotropicSolid
-from twm_model.physics.rayleigh_ritz import (
+from twm_model.physics.structure.cross_section import CrossSection, Layer, Segment
+from twm_model.physics.structure.materials import IsotropicSolid
+from twm_model.physics.structure.rayleigh_ritz import (
     assemble,
     mass_matrix,
     radial_shapes,
@@ -120,10 +120,10 @@ def test_complex_rayleigh_quotient_matches_complex_eigenvalue():
 
 
 def test_radial_fin_stiffness_of_the_teeth_is_psd_and_stiffens():
-    from twm_model.physics.materials import get_material
-    from twm_model.physics.motor import _density, _elastic_of
-    from twm_model.physics.presets import load_preset
-    from twm_model.physics.rayleigh_ritz import radial_fin_stiffness
+    from twm_model.physics.structure.materials import get_material
+    from twm_model.physics.structure.motor import _density, _elastic_of
+    from twm_model.physics.structure.presets import load_preset
+    from twm_model.physics.structure.rayleigh_ritz import radial_fin_stiffness
 
     sec = load_preset("mock_shinsei").stator_section
     asm = assemble(sec, 9)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from twm_model.physics.shape_functions import RadialBasis, _beam, beam_roots
+from twm_model.physics.structure.shape_functions import RadialBasis, _beam, beam_roots
 
 
 def test_roots_match_thesis_tables_5_4_5_6():

@@ -1,10 +1,10 @@
-"""Lumped thermal network (twm_model.physics.thermal)."""
+"""Lumped thermal network (twm_model.physics.realtime.thermal)."""
 
 import numpy as np
 import pytest
 
-from twm_model.physics.performance import Losses
-from twm_model.physics.thermal import ThermalNetwork, ThermalParameters, heat_split
+from twm_model.physics.realtime.thermal import ThermalNetwork, ThermalParameters, heat_split
+from twm_model.physics.steady_state.performance import Losses
 
 PARAMS = ThermalParameters(c_stator=30.0, c_rotor=20.0, c_housing=110.0, g_stator_housing=0.6,
                            g_rotor_housing=0.1, g_stator_rotor=0.2, g_housing_ambient=0.2,

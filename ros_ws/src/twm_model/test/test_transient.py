@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from twm_model.physics import opmap, performance, thermal, transient
 from twm_model.physics.drive import Drive
-from twm_model.physics.presets import load_preset
-from twm_model.physics.transient import MotorSimulator
+from twm_model.physics.realtime import opmap, thermal, transient
+from twm_model.physics.realtime.transient import MotorSimulator
+from twm_model.physics.steady_state import performance
+from twm_model.physics.structure.presets import load_preset
 
 
 @pytest.fixture(scope="module")

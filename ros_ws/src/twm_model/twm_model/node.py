@@ -1,6 +1,6 @@
 """The ``twm_model`` rclpy node: the motor in time on the ROS graph (docs/DESIGN.md, "Model node").
 
-A thin layer over :class:`twm_model.physics.transient.MotorSimulator`: it validates and applies
+A thin layer over :class:`twm_model.physics.realtime.transient.MotorSimulator`: it validates and applies
 ``DriveCommand``s, integrates the physics, and publishes ``MotorState`` (ground truth), ``ElectricalFeedback``
 (what a driver can measure), ``JointState``, ``Temperature`` and diagnostics. Messages are converted to SI
 values here and nowhere else.
@@ -30,10 +30,10 @@ from std_msgs.msg import Float64
 from twm_msgs.msg import DriveCommand, ElectricalFeedback, MotorState
 from twm_msgs.srv import Reset, SetLoad
 
-from .physics import opmap, transient
 from .physics.drive import Drive
-from .physics.presets import PresetError, load_preset
-from .physics.thermal import load_parameters
+from .physics.realtime import opmap, transient
+from .physics.realtime.thermal import load_parameters
+from .physics.structure.presets import PresetError, load_preset
 
 KELVIN = 273.15
 #: Largest drive amplitude accepted [V peak] (the Shinsei driver's ~150 V_p with margin; Table 5.1 ends at 200).

@@ -131,7 +131,7 @@ def motor_geometry(preset: str | None):
     """(mean contact radius [m], N) of a preset; the USR60's when the preset is unknown."""
     if preset:
         try:
-            from twm_model.physics.presets import load_preset
+            from twm_model.physics.structure.presets import load_preset
 
             p = load_preset(preset)
             return 0.5 * (p.contact_r[0] + p.contact_r[1]), int(p.n_waves)

@@ -1,6 +1,6 @@
 """``twm curves``: speed-torque curves of a motor preset to PNG and CSV."""
 
-from twm_model import curves
+from twm_model.reports import curves
 
 
 def register(subparsers):

@@ -7,8 +7,8 @@ The model node builds a map on first use, which takes minutes; ``twm maps build`
 
 import time
 
-from twm_model.physics import opmap
-from twm_model.physics.presets import PresetError, load_preset
+from twm_model.physics.realtime import opmap
+from twm_model.physics.structure.presets import PresetError, load_preset
 
 
 def register(subparsers):

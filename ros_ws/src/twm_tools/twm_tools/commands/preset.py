@@ -1,6 +1,6 @@
 """``twm preset``: draw a preset's cross-sections and B0,N mode shapes (as Figures 5.3/5.4) to PNG."""
 
-from twm_model.physics import plots
+from twm_model.reports import plots
 
 
 def register(subparsers):

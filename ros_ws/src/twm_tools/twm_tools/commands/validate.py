@@ -1,6 +1,6 @@
 """``twm validate``: predicted vs measured performance (Table 4.1) and the thesis's qualitative checks."""
 
-from twm_model import validation
+from twm_model.reports import validation
 
 
 def register(subparsers):

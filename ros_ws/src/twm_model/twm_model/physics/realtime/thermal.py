@@ -77,7 +77,7 @@ class ThermalParameters:
 
 def load_parameters(preset):
     """The ``thermal`` section of a loaded preset (:func:`~.presets.load_preset`)."""
-    from .presets import preset_mapping
+    from ..structure.presets import preset_mapping
 
     return ThermalParameters.from_mapping(preset_mapping(preset).get("thermal"), f"{preset.name}.thermal")
 

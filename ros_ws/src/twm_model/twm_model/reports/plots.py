@@ -1,6 +1,6 @@
 """Cross-section and B0,N mode-shape plots of a preset (as the thesis's Figures 5.3/5.4).
 
-``python -m twm_model.physics.plots usr60 --rotor 0.125 -o out.png`` draws, for stator and rotor, the radial
+``python -m twm_model.reports.plots usr60 --rotor 0.125 -o out.png`` draws, for stator and rotor, the radial
 cross-section (layers coloured by material, teeth hatched, polymer) above the mass-normalised mid-plane
 radial profiles w, u, v of mode c, each normalised to max |w| = 1 (as Figures 5.3/5.4).
 """
@@ -12,9 +12,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .cross_section import CrossSection
-from .motor import build_motor, mode_shape_grid
-from .presets import load_preset
+from ..physics.structure.cross_section import CrossSection
+from ..physics.structure.motor import build_motor, mode_shape_grid
+from ..physics.structure.presets import load_preset
 
 _COLOURS = {
     "phosphor_bronze_544": "#c9a227",
@@ -111,7 +111,7 @@ def plot_preset(preset: str, rotor: str | None = None, output: str | Path = "mod
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m twm_model.physics.plots", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m twm_model.reports.plots", description=__doc__.split("\n")[0])
     ap.add_argument("preset", help="preset name or YAML path")
     ap.add_argument("--rotor", default=None, help="rotor key of the preset's array (default: the preset's)")
     ap.add_argument("-o", "--output", default="modes.png", help="PNG file to write")

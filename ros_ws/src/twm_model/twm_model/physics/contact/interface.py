@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .jit import jit
+from ..jit import jit
 
 
 @dataclass(frozen=True)

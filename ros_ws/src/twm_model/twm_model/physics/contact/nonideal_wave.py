@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contact import Kinematics, march, periodic_derivative
+from .interface import Kinematics, march, periodic_derivative
 
 TWO_PI = 2.0 * np.pi
 PER_ORDER = 8

@@ -8,10 +8,11 @@ its target (amplitudes, phase) on the fundamental alone, then the higher harmoni
 
 import numpy as np
 
-from . import ideal_solver, nonideal_solver, performance, steady_state
-from .drive import Drive
-from .nonideal_wave import WaveGrid
-from .steady_state import OperatingPoint
+from ..contact.nonideal_wave import WaveGrid
+from ..drive import Drive
+from . import ideal as steady_state
+from . import ideal_solver, nonideal_solver, performance
+from .ideal import OperatingPoint
 
 #: Odd orders 1, 3, 5; 50 points per wavelength; 250 steps per period (the thesis's choices, 5.1.3).
 DEFAULT_GRID = WaveGrid()

@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..contact.ideal_wave import ContactSurface
+from ..contact.interface import Interface
 from . import ideal_solver, performance
-from .contact import Interface
-from .ideal_wave import ContactSurface
 
 #: A drive is treated as an ideal traveling wave when the minor wave component of its modal forcing is
 #: below this fraction of the major one.

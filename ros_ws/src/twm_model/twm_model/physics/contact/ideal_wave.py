@@ -15,7 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .contact import Kinematics, march, periodic_derivative, simpson_weights
+from .interface import Kinematics, march, periodic_derivative, simpson_weights
 
 N_DOF = 5
 TWO_PI = 2.0 * np.pi

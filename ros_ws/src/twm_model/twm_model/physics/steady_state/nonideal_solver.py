@@ -16,8 +16,8 @@ from functools import cached_property
 
 import numpy as np
 
-from . import nonideal_wave
-from .nonideal_wave import PER_ORDER
+from ..contact import nonideal_wave
+from ..contact.nonideal_wave import PER_ORDER
 
 _WINDOW = 4
 _MIN_STEP = 1.0 / 64

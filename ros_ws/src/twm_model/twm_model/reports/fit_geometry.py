@@ -1,10 +1,10 @@
 """Reproducible estimation of the cross-section dimensions the thesis gives only as figures (issue 3).
 
-``python -m twm_model.physics.fit_geometry``          prints, per preset, every constraint and the value the
+``python -m twm_model.reports.fit_geometry``          prints, per preset, every constraint and the value the
                                                       packaged YAML achieves (Table 5.4 f_R-R, Table 3.4 C and
                                                       k_eff, rotor trend vs Tables 3.2/3.3, rotor lip dominance,
                                                       masses) and the contact-relevant modal numbers;
-``python -m twm_model.physics.fit_geometry --fit``    re-solves the fitted dimensions from the constraints
+``python -m twm_model.reports.fit_geometry --fit``    re-solves the fitted dimensions from the constraints
                                                       and prints the values to put in the YAML files.
 
 Fitted dimensions (all others are recorded judgements in the YAML files):
@@ -59,11 +59,18 @@ import yaml
 from scipy.linalg import eigh
 from scipy.optimize import brentq, minimize_scalar
 
-from . import presets as P
-from .materials import get_material
-from .motor import _density, _elastic_of, _modes, build_motor, quasistatic_capacitance, stator_electromechanics
-from .rayleigh_ritz import mass_matrix, radial_fin_stiffness, radial_shapes, stiffness_matrix
-from .reference_data import rotor_fem_khz, stator_admittance, table_5_4
+from ..physics.reference_data import rotor_fem_khz, stator_admittance, table_5_4
+from ..physics.structure import presets as P
+from ..physics.structure.materials import get_material
+from ..physics.structure.motor import (
+    _density,
+    _elastic_of,
+    _modes,
+    build_motor,
+    quasistatic_capacitance,
+    stator_electromechanics,
+)
+from ..physics.structure.rayleigh_ritz import mass_matrix, radial_fin_stiffness, radial_shapes, stiffness_matrix
 
 INCH = 0.0254
 PZT = 0.0005
@@ -726,7 +733,7 @@ def report(out=None) -> list[dict]:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m twm_model.physics.fit_geometry", description=__doc__.split("\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m twm_model.reports.fit_geometry", description=__doc__.split("\n")[0])
     ap.add_argument("--fit", action="store_true", help="re-solve the fitted dimensions and print them")
     a = ap.parse_args(argv)
     if a.fit:

@@ -34,13 +34,15 @@ from pathlib import Path
 
 import numpy as np
 
-from . import ideal_solver, steady_state, wave_contact
-from .contact import Interface
-from .drive import Drive
-from .jit import jit
-from .motor import build_motor
-from .nonideal_wave import WaveGrid
-from .presets import load_preset, preset_mapping
+from ..contact import wave_contact
+from ..contact.interface import Interface
+from ..contact.nonideal_wave import WaveGrid
+from ..drive import Drive
+from ..jit import jit
+from ..steady_state import ideal as steady_state
+from ..steady_state import ideal_solver
+from ..structure.motor import build_motor
+from ..structure.presets import load_preset, preset_mapping
 
 #: Bump when the map's content or meaning changes, to invalidate cached maps.
 MAP_VERSION = 4

@@ -20,7 +20,7 @@ from functools import cached_property
 import numpy as np
 from scipy.optimize import brentq
 
-from . import ideal_wave
+from ..contact import ideal_wave
 
 #: Default relative size of the numerical rotational damping γ_ω of (2.40): γ_ω Ω at the free-wave
 #: surface speed is this fraction of the friction-limited torque (thesis: negligible, <0.1 % of metrics).

@@ -17,7 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import ideal_wave, nonideal_solver, nonideal_wave
+from ..steady_state import nonideal_solver
+from . import ideal_wave, nonideal_wave
 from .nonideal_wave import WaveGrid
 
 #: The rotor unknowns (Re/Im of Z_rc, Z_rs) and h_r in the non-ideal layout for one order.

@@ -23,7 +23,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .reference_data import reference_rows
+from ..reference_data import reference_rows
 
 EPS0 = 8.8541878128e-12  # vacuum permittivity [F/m]
 T_REF = 303.15  # reference (controlled motor) temperature of Tables 5.1/5.2 [K]

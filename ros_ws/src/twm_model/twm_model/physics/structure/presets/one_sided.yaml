@@ -1,23 +1,22 @@
-# Two-sided prototype (thesis 3.1.4): the symmetric stator of one_sided.yaml (same geometry, 18 active
-# sectors per ring, no sensor) pressed between two identical rotors; here the stator rotates (on the shaft)
-# and the rotors are stationary. The nonlinear model doubles the stator's modal contact force (5.11/5.12).
+# One-sided prototype (thesis 3.1.3): symmetric 76.2 mm phosphor-bronze stator with 72 rectangular teeth and
+# a 0.5 mm PZT-4 ring on each face (bimorph), driving one aluminium rotor.
 # Units: SI, the unit is in every key; lip heights in inches as in the thesis. z = 0 is the stator's
 # mid-plane (symmetric stator) and the rotor's flange mid-plane; z points from the stator to the rotor.
-# `python -m twm_model.physics.fit_geometry` prints each constraint and the value this file achieves.
+# `python -m twm_model.reports.fit_geometry` prints each constraint and the value this file achieves.
 schema: twm-motor-preset/1
-name: two_sided
+name: one_sided
 description: >-
-  Two-sided prototype: symmetric bimorph stator, all 18 sectors per ring active (no sensor), two identical
-  rotors of the 0.170-0.190 in array, 258 N preload.
+  One-sided prototype: symmetric bimorph stator (17 active sectors per ring, one lower sector as sensor,
+  one upper sector disconnected), one rotor of the 0.150-0.180 in array, 258 N preload.
 n_waves: 9
-two_sided: true
+two_sided: false
 reference_temperature_k: 303.15
 rayleigh_ritz:
   n_out_of_plane: 30
   n_in_plane: 10
 
 stator:
-  # The one_sided.yaml stator, shared by the one- and two-sided motors (3.1.4).
+  # Symmetric stator shared by the one- and two-sided motors (3.1.4).
   # The earlier estimate (4.0 mm wide teeth, piezo 24.2-33.6 mm) read k_eff 6.7/6.6 % against the measured
   # 7.67/7.89 % (Table 3.4): the piezo rings sat too far from the rim ("away from the radius of maximum
   # deflection", 3.1.3). With 2.55 mm x 2.0 mm ("blocky", 5.3.1) teeth the rings reach 35.0 mm.
@@ -73,11 +72,12 @@ stator:
     layout: bimorph              # 18 half-wave sectors per ring, rings offset by half a sector (3.1.3)
     lower_ring: lower
     upper_ring: upper
-    # no sensor electrode: all eighteen sectors on either side are actuated (3.1.4)
+    sensor_sector: 0             # one lower sector is the sensor (3.1.3)
+    disconnected_sector: 0       # one upper sector left disconnected "to maintain actuator symmetry"
     etch_line_width_m: 0.0010    # 3.1.6
   modal:
-    f_ideal_hz: 29366.0          # Table 5.4 (29.398/29.569 kHz at 20 C, -0.4 %)
-    delta_f_hz: 170.0            # Table 5.4
+    f_ideal_hz: 29621.0          # Table 5.4 (29.651/29.828 kHz at 20 C, -0.4 %)
+    delta_f_hz: 176.0            # Table 5.4
     mode_rotation_wavelengths: 0.0625   # lambda/16 (Table 3.5)
     temp_coeff_per_k: -5.0e-4    # steeper than the USR60's -0.4 %/10 K: the piezo-heavy symmetric stator is
                                  # "more temperature dependent" (3.2.1, Fig. 3.22, no number legible); placeholder
@@ -86,11 +86,11 @@ stator:
 
 rotor:
   # "the Shinsei rotor was loosely scaled up" (3.1.5): outer lip, thin flange, thick inner hub (3.1.3);
-  # identical to the one-sided rotors "except for a slightly larger inner diameter and a minor ridge on the
-  # inner hub" (3.1.4): lip and flange (thickness from the lip-dominance criterion over both arrays, width from
-  # the one-sided rows) are those of one_sided.yaml. The hub is a judgement; the two-sided f_R-R(0.170) row
-  # (+1.5 % above the one-sided one in Table 5.4) is a residual check: a hub change cannot move a lip-dominated
-  # mode by that much in this model.
+  # the lip and flange are shared with the two-sided rotors, the hub differs.
+  # Lip-dominated B0,9 mode (3.1.5): the flange is the thinnest (0.1 mm steps) for which the deflection of
+  # every prototype rotor (one-sided 0.150-0.180 in, two-sided 0.170-0.190 in) rises all the way to the lip
+  # (1.6 mm: the 0.190 in rotor's flange bulges 3 % above the lip; 1.2 mm, the earlier estimate: 60 %).
+  # Check of the scaling: flange 1.7 / 1.2 mm, lip 1.91 / 1.62 mm against the USR60 rotor.
   temp_coeff_per_k: -3.0e-4
   lip_segment: lip
   polymer:
@@ -98,8 +98,8 @@ rotor:
     r_in_m: 0.0358903            # trimmed to the lip (3.1.6)
     r_out_m: 0.0378
   segments:
-    - name: hub                  # larger bore for brush access (judgement 8 mm radius; the thesis gives none)
-      r_in_m: 0.0080
+    - name: hub
+      r_in_m: 0.0050
       r_out_m: 0.0115
       layers:
         - {material: aluminium_6061, z_bottom_m: -0.00085, z_top_m: 0.0050}
@@ -125,34 +125,43 @@ rotor:
       z_bottom_m: -0.00155       # lower lip 0.7 mm below the flange underside (judgement, ~1.27 x USR60's)
 
 rotors:
-  # f_ideal: Table 5.4 / Table 3.3 FEM x 0.997 (5.3.2)
+  # f_ideal: Table 5.4 (= FEM of Table 3.3 x 0.997); f_rr_thesis: Table 5.4, the fitting targets
+  "0.150":
+    lip_height_in: 0.150
+    polymer_material: ekonol_ptfe_20pct
+    friction_coefficient: 0.14
+    f_fem_hz: 39789.0
+    f_rr_thesis_hz: 44396.0
+    f_ideal_hz: 39670.0
+    delta_f_hz: 0.0
+    source: "Table 5.4"
+  "0.160":
+    lip_height_in: 0.160
+    polymer_material: ekonol_ptfe_20pct
+    friction_coefficient: 0.14
+    f_fem_hz: 41764.0
+    f_rr_thesis_hz: 46924.0
+    f_ideal_hz: 41639.0
+    delta_f_hz: 0.0
+    source: "Table 5.4"
   "0.170":
     lip_height_in: 0.170
     polymer_material: ekonol_ptfe_20pct
     friction_coefficient: 0.14
-    f_fem_hz: 44115.0
-    f_rr_thesis_hz: 50255.0      # Table 5.4: fitting target
-    f_ideal_hz: 43983.0
+    f_fem_hz: 43709.0
+    f_rr_thesis_hz: 49529.0
+    f_ideal_hz: 43578.0
     delta_f_hz: 0.0
     source: "Table 5.4"
   "0.180":
     lip_height_in: 0.180
     polymer_material: ekonol_ptfe_20pct
     friction_coefficient: 0.14
-    f_fem_hz: 46057.0
-    f_ideal_hz: 45918.8
+    f_fem_hz: 45588.0
+    f_rr_thesis_hz: 52176.0
+    f_ideal_hz: 45451.0
     delta_f_hz: 0.0
-    source: "Table 3.3 x 0.997"
-  "0.190":
-    lip_height_in: 0.190
-    polymer_material: ekonol_ptfe_20pct
-    friction_coefficient: 0.14
-    f_fem_hz: null               # NOT in the thesis (Table 3.3 stops at 0.180 in)
-    f_ideal_hz: 47855.0          # EXTRAPOLATED: linear in lip height through Table 3.3's 0.170/0.180 values
-                                 # (46.057 + 1.942 = 47.999 kHz) x 0.997; flagged, lower confidence
-    delta_f_hz: 0.0
-    notes: "f_ideal extrapolated (no FEM value in the thesis)"
-    source: "extrapolation of Table 3.3 x 0.997"
+    source: "Table 5.4"
 default_rotor: "0.170"
 
 contact:
@@ -165,15 +174,14 @@ drive:
   band_hz: [29000.0, 34000.0]    # judgement: just below resonance to ~15 % above
 
 thermal:
-  # Lumped network of physics/thermal.py; estimates from the construction of 3.1.4 (see usr60.yaml for the
-  # method): the stator spins on the shaft, so its path to the housing runs through shaft and bearings, and
-  # the housing is polycarbonate. The rotor node lumps both rotors. Not fitted to Table 4.1.
-  c_stator: 72.0            # [J/K] as the one-sided stator
-  c_rotor: 50.0             # [J/K] two Al rotors 2 x 23 g x 896 + Belleville springs
-  c_housing: 140.0          # [J/K] polycarbonate housing ~115 g x 1200
-  g_stator_housing: 0.15    # [W/K] shaft, brushes and two small bearings (judgement)
-  g_rotor_housing: 0.30     # [W/K] both rotors through rubber shims and springs to the caps
-  g_stator_rotor: 0.50      # [W/K] polymer in contact on both faces
-  g_housing_ambient: 0.28   # [W/K] h ~12 W/(m^2 K) over ~0.023 m^2
-  g_stator_air: 0.70        # [W/K] single air path across both stator faces and through the teeth (Figure 3.40b)
-  g_rotor_air: 0.30         # [W/K]
+  # Lumped network of physics/thermal.py; estimates from the construction of 3.1.3 (see usr60.yaml for the
+  # method). Not fitted to Table 4.1.
+  c_stator: 72.0            # [J/K] phosphor bronze body 166 g (model) x 380 + two PZT rings ~12 g x 420
+  c_rotor: 35.0             # [J/K] Al rotor 25 g x 896 + steel shaft/spring ~28 g x 460
+  c_housing: 171.0          # [J/K] Al caps + polycarbonate wall: 420 g - stator - rotor - shaft/bearings ~190 g
+  g_stator_housing: 0.80    # [W/K] 2 mm web and multi-stepped hub bolted at three points (judgement)
+  g_rotor_housing: 0.12     # [W/K] spring, silicone rubber rings, shaft and bearing (judgement)
+  g_stator_rotor: 0.30      # [W/K] polymer in contact over the larger annulus
+  g_housing_ambient: 0.30   # [W/K] h ~12 W/(m^2 K) over ~0.025 m^2
+  g_stator_air: 0.70        # [W/K] forced air around and under the stator and through the teeth (Figure 3.40a)
+  g_rotor_air: 0.30         # [W/K] inlet jet on the rotor (Figure 3.39)

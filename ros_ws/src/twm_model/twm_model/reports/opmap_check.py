@@ -21,10 +21,13 @@ no-load speed at 150 V_p, 4 % above the stator resonance. ``bench/opmap_error.py
 import numpy as np
 from scipy.optimize import brentq
 
-from . import ideal_solver, opmap, steady_state, wave_contact
-from .contact import Interface
-from .drive import Drive
-from .motor import build_motor
+from ..physics.contact import wave_contact
+from ..physics.contact.interface import Interface
+from ..physics.drive import Drive
+from ..physics.realtime import opmap
+from ..physics.steady_state import ideal as steady_state
+from ..physics.steady_state import ideal_solver
+from ..physics.structure.motor import build_motor
 
 #: Speed ratios of the torque comparison, the full model's dense curve, and the bracket of the no-load root.
 S_VALUES = np.linspace(0.5, 1.3, 9)

@@ -7,9 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .physics.drive import Drive
-from .physics.motor import build_motor
-from .physics.presets import PresetError, load_preset
+from ..physics.drive import Drive
+from ..physics.structure.motor import build_motor
+from ..physics.structure.presets import PresetError, load_preset
 from .validation import NCM, RPM, ideal_curve, nonideal_curve
 
 

@@ -15,10 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .physics import nonideal, steady_state
-from .physics.drive import Drive
-from .physics.motor import build_motor
-from .physics.reference_data import reference_rows
+from ..physics.drive import Drive
+from ..physics.reference_data import reference_rows
+from ..physics.steady_state import ideal as steady_state
+from ..physics.steady_state import nonideal
+from ..physics.structure.motor import build_motor
 
 RPM = 60.0 / (2.0 * np.pi)
 NCM = 100.0
@@ -366,7 +367,7 @@ def run_from_args(args):
 
 
 def main(argv=None):
-    """``python -m twm_model.validation``: same as ``twm validate``."""
+    """``python -m twm_model.reports.validation``: same as ``twm validate``."""
     parser = argparse.ArgumentParser(prog="twm validate", description=__doc__.splitlines()[0])
     add_arguments(parser)
     return run_from_args(parser.parse_args(argv))

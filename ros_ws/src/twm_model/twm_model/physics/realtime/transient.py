@@ -35,10 +35,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..jit import jit
+from ..steady_state.performance import Losses
 from . import opmap
-from .jit import jit
 from .opmap import ALL_CHANNELS, lookup_kernel
-from .performance import Losses
 from .thermal import ThermalNetwork, heat_split
 
 # state vector layout

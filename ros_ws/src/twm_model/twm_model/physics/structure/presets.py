@@ -19,15 +19,7 @@ from typing import Any
 
 import yaml
 
-from .cross_section import (
-    CrossSection,
-    Layer,
-    PiezoRing,
-    Segment,
-    Teeth,
-    bimorph_layout,
-    shinsei_layout,
-)
+from .cross_section import CrossSection, Layer, PiezoRing, Segment, Teeth, bimorph_layout, shinsei_layout
 from .materials import IsotropicSolid, Piezoceramic, ViscoelasticPolymer, catalogue
 
 INCH = 0.0254
@@ -514,7 +506,7 @@ def _split_for_polymer(segs, lip_name, p_in, p_out, poly: Layer) -> tuple[Segmen
 # --------------------------------------------------------------------------------------------------
 def list_presets() -> list[str]:
     """Names of the packaged presets."""
-    d = resources.files("twm_model.physics").joinpath("presets")
+    d = resources.files("twm_model.physics.structure").joinpath("presets")
     return sorted(p.name[:-5] for p in d.iterdir() if p.name.endswith(".yaml"))
 
 
@@ -524,7 +516,7 @@ def _read(name_or_path: str | Path) -> tuple[dict, str, str]:
         text = p.read_text(encoding="utf-8")
         label, src = p.stem, str(p)
     else:
-        res = resources.files("twm_model.physics").joinpath("presets", f"{name_or_path}.yaml")
+        res = resources.files("twm_model.physics.structure").joinpath("presets", f"{name_or_path}.yaml")
         if not res.is_file():
             raise PresetError(
                 f"unknown preset {name_or_path!r}; packaged presets: {', '.join(list_presets())}"

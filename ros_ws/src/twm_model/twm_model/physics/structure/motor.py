@@ -25,15 +25,7 @@ import numpy as np
 from .cross_section import CrossSection
 from .materials import T_REF, IsotropicSolid, Piezoceramic, ViscoelasticPolymer, get_material
 from .presets import Preset, load_preset
-from .rayleigh_ritz import (
-    Assembly,
-    assemble,
-    coupling,
-    mass_matrix,
-    radial_shapes,
-    solve_modes,
-    stiffness_matrix,
-)
+from .rayleigh_ritz import Assembly, assemble, coupling, mass_matrix, radial_shapes, solve_modes, stiffness_matrix
 
 #: reference operating point at which the (real) mode shapes are computed
 _REF_DRIVE = 150.0
