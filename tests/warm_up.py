@@ -6,9 +6,8 @@ control period — without the middleware, so that an hour of motor time takes a
 thermal narrative of Figure 3.41 over longer runs than the real-node tests can afford.
 """
 
+import dataclasses
 from dataclasses import dataclass
-
-import numpy as np
 
 from twm_driver_emu.driver import Command, Driver, Feedback, load_config
 from twm_model.physics.drive import Drive
@@ -63,16 +62,15 @@ def warm_up(duration, *, rotor="0.115", ambient=22.0, cooling="natural", valve_a
         if valve_at is not None and t >= valve_at:
             sim.thermal.set_boundary(forced_air=True)
         driver.temperature_sample(t, sim.thermal.temperatures[0] - KELVIN)  # the thermistor on the stator hub
-        applied, _ = driver.update(Feedback(t=t, **sim.terminals()))
+        applied, _ = driver.update(Feedback(t=t, **dataclasses.asdict(sim.snapshot().terminals)))
         if applied.enable:
             sim.set_drive(Drive(applied.amplitude_a, applied.amplitude_b, applied.frequency, applied.phase_b))
         else:
             sim.set_drive(None)
         sim.step(steps)
         if k % every == 0:
-            temps = sim.thermal.temperatures - KELVIN
-            out.append(Sample(t=t, stator=float(temps[0]), housing=float(temps[2]), frequency=sim.frequency,
-                              resonance=float(np.sqrt(sim.linear()[0].real.mean()) / (2 * np.pi)),
-                              speed=float(sim.state[4]), sensor=sim.terminals()["sensor_amplitude"],
-                              input_power=sim.terminals()["input_power"]))
+            s = sim.snapshot()
+            out.append(Sample(t=t, stator=s.stator_temperature - KELVIN, housing=s.housing_temperature - KELVIN,
+                              frequency=s.drive_frequency, resonance=s.stator_resonance, speed=s.speed,
+                              sensor=s.terminals.sensor_amplitude, input_power=s.input_power))
     return out

@@ -168,6 +168,21 @@ def test_bad_commands_are_rejected_with_diagnostics_and_stale_ones_drop_the_driv
     assert graph.states[-1].input_power == 0.0  # drive off
 
 
+def test_a_disabling_command_switches_the_drive_off_at_its_stamp_without_a_timeout(graph):
+    """A valid DriveCommand with enable false turns the output off from its stamp on, and the model does not
+    report a command timeout while such commands keep coming (a driver keeps sending them while disabled)."""
+    graph.command = _command()
+    graph.start(publish_rate=100.0, command_timeout=0.3, duration=1.0)
+    graph.spin_until(lambda: graph.sim_time() >= 0.2)
+    graph.command = _command(enable=False)
+    off_from = graph.sim_time() + 0.01  # the next commanded period is the first one without drive
+    graph.spin_until(lambda: graph.sim_time() >= 1.0)
+    after = [m for m in graph.states if _ns(m.header.stamp) * 1e-9 > off_from + 0.015]
+    assert after and all(m.input_power == 0.0 for m in after)
+    messages = [s.message for d in graph.diagnostics for s in d.status if s.name == "twm_model: motor"]
+    assert not any("timed out" in m for m in messages)
+
+
 def test_in_real_time_the_node_takes_each_period_s_commands_and_rejects_bad_ones(graph):
     """Real time on the wall clock, where the node takes the commands in its time loop (docs/DESIGN.md)."""
     graph.command = _command()

@@ -73,7 +73,7 @@ def test_reusing_the_step_jacobian_changes_the_motion_by_less_than_a_millionth(u
             sim.set_load(load)
             for _ in range(calls):
                 sim.step(per)
-                record.append([sim.state[transient.SPEED], *np.abs(sim.stator_modal)])
+                record.append([sim.snapshot().speed, *np.abs(sim.stator_modal)])
         runs.append(np.array(record))
     fresh, reused = runs
     scale = np.abs(fresh).max(axis=0)
@@ -133,7 +133,7 @@ def _start_up(m, dt, duration=0.03, load=0.2):
     speeds = []
     for _ in range(int(round(duration / 1e-3))):
         sim.step(int(round(1e-3 / dt)))
-        speeds.append(sim.state[transient.SPEED])
+        speeds.append(sim.snapshot().speed)
     return np.array(speeds), sim
 
 
@@ -157,7 +157,7 @@ def test_steady_state_power_balance(usr60):
     speeds, sim = _start_up(usr60, 1e-3, duration=0.3, load=0.3)
     assert abs(speeds[-1] - speeds[-20]) < 1e-3 * abs(speeds[-1])  # settled
     p_in = sim.electrical()["input_power"]
-    p_out = sim.state[transient.SPEED] * sim.out[transient.O_LOAD]
+    p_out = sim.snapshot().speed * sim.snapshot().load_torque
     assert p_out > 0.1 * p_in  # a real operating point, not a stalled one
     assert abs(p_in - sim.losses().total - p_out) <= 0.03 * p_in
 
@@ -197,11 +197,11 @@ def test_unpowered_shaft_holds_below_the_friction_torque_and_slides_above(usr60)
     sim = _simulator(usr60)
     sim.set_load(transient.Load(constant=0.95 * fric))
     sim.step(200)
-    assert sim.state[transient.SPEED] == 0.0
+    assert sim.snapshot().speed == 0.0
     sim.set_load(transient.Load(constant=1.2 * fric))
     sim.step(10)
     expected = -(1.2 - 1.0) * fric / sim.inertia * 10e-3  # J dΩ/dt = τ_friction - τ_load
-    assert sim.state[transient.SPEED] == pytest.approx(expected, rel=0.02)
+    assert sim.snapshot().speed == pytest.approx(expected, rel=0.02)
 
 
 def test_without_contact_the_wave_builds_up_and_decays_with_the_modal_time_constant(usr60):
@@ -235,14 +235,14 @@ def test_switched_off_under_contact_the_shaft_stops_within_milliseconds_without_
     sim = _simulator(usr60, dt=1e-4)
     sim.set_drive(_drive(usr60))
     sim.step(1000)
-    running = sim.state[transient.SPEED]
+    running = sim.snapshot().speed
     assert running > 1.0
     sim.set_drive(None)
     speeds = []
     for _ in range(100):
         sim.step(1)
-        speeds.append(sim.state[transient.SPEED])
+        speeds.append(sim.snapshot().speed)
     # no reversal: at most a rounding-level undershoot, far below one step's deceleration (~2 % of the speed)
     assert min(speeds) >= -1e-5 * running
     assert speeds[-1] == 0.0 and np.abs(sim.stator_modal).max() == 0.0  # stopped and quiet within 10 ms
-    assert sim.state[transient.LOCKED] == 1.0
+    assert sim.snapshot().held

@@ -39,6 +39,7 @@ from ..jit import jit
 from ..steady_state.performance import Losses
 from . import opmap
 from .opmap import ALL_CHANNELS, lookup_kernel
+from .snapshot import MotorSnapshot, Terminals
 from .thermal import ThermalNetwork, heat_split
 
 # state vector layout
@@ -675,6 +676,8 @@ class MotorSimulator:
         self._cache = opmap.new_cache(self._maps[0], self._maps[5])
         self._g_v = np.ascontiguousarray(opmap_.voltage, dtype=float)
         self._g_ts = np.ascontiguousarray(opmap_.temperature, dtype=float)
+        self._a_top = float(opmap_.amplitude[-1])
+        self._lam_r_mean = opmap_.lam_r.real.mean(axis=1)  # rotor eigenvalue, mean of the pair, per temperature
         self._settle_outputs()
 
     # ---- inputs -------------------------------------------------------------------------------------
@@ -764,26 +767,60 @@ class MotorSimulator:
         """Electrical quantities: voltages, currents (2.74), sensor voltage (2.61), powers [SI, complex]."""
         return self._electrical
 
-    def terminals(self):
-        """What electronics measure at the terminals (ElectricalFeedback): sensor-electrode amplitude [V peak]
-        and phase [rad], phase currents [A peak] and phases, all relative to phase A's voltage, and the real
-        input power [W]. Without a sensor electrode its amplitude and phase are NaN."""
+    def losses(self):
+        """Loss breakdown [W] at the present state (:class:`~..steady_state.performance.Losses`)."""
+        return self._losses
+
+    def snapshot(self):
+        """The motor now, as one SI record (:class:`~.snapshot.MotorSnapshot`)."""
+        st, o, e = self.state.tolist(), self.out.tolist(), self._electrical
+        c = self.map.constants
+        speed, load = st[SPEED], o[O_LOAD]
+        zc, zs = complex(st[ZC_RE], st[ZC_IM]), complex(st[ZS_RE], st[ZS_IM])
+        plus, minus = abs(0.5 * (zc + 1j * zs)), abs(0.5 * (zc - 1j * zs))
+        rc, rs = self._rotor_modal(zc, zs, o)
+        r_plus, r_minus = abs(0.5 * (rc + 1j * rs)), abs(0.5 * (rc - 1j * rs))
+        t_s, t_r, t_h = self.thermal.temperatures.tolist()
+        p_in, p_out = e["input_power"], load * speed
+        lam_s = e["lam"]
+        return MotorSnapshot(
+            t=self.time, speed=speed, position=st[ANGLE], load_torque=load, interface_torque=o[O_TORQUE],
+            input_power=p_in, output_power=p_out, efficiency=p_out / p_in if p_in > 0 and p_out > 0 else 0.0,
+            losses=self._losses,
+            stator_amplitude=abs(c["w_s_mean"]) * (plus + minus), rotor_amplitude=abs(c["w_r_mean"]) * (r_plus + r_minus),
+            standing_wave_ratio=min(plus, minus) / max(plus, minus, 1e-300), stator_modal=(zc, zs),
+            rotor_modal=(rc, rs), rotor_height=o[O_HEIGHT], contact_fraction=o[O_CONTACT], stick_fraction=o[O_STICK],
+            drive_frequency=self._frequency,
+            stator_resonance=math.sqrt(0.5 * (lam_s[0].real + lam_s[1].real)) / (2 * math.pi),
+            rotor_resonance=math.sqrt(float(np.interp(t_r, self.map.temperature, self._lam_r_mean))) / (2 * math.pi),
+            stator_temperature=t_s, rotor_temperature=t_r, housing_temperature=t_h,
+            ambient_temperature=self.thermal.ambient, held=st[LOCKED] > 0.5, status=self._status(o),
+            terminals=self._terminals(),
+        )
+
+    def _status(self, o):
+        """One of :data:`~.snapshot.SOLVER_STATES` for the map outputs ``o``."""
+        if self.drive is None or o[O_AMP] < NO_WAVE * self._a_top:
+            return "unpowered"
+        if o[O_CLAMPED] > 0 or o[O_CONVERGED] < 0.999:
+            return "degraded"
+        if abs(o[O_SRATIO]) < 0.02 and abs(o[O_LOAD]) > 0:
+            return "stalled"
+        return "ok"
+
+    def _terminals(self):
         e = self._electrical
         va = complex(e["voltage"][0])
         to_a = cmath.exp(-1j * cmath.phase(va)) if va != 0 else 1.0
         sensor, (ia, ib) = e["sensor"], (complex(c) for c in e["current"])
-        return {
-            "sensor_available": sensor is not None,
-            "sensor_amplitude": abs(sensor) if sensor is not None else math.nan,
-            "sensor_phase": cmath.phase(sensor * to_a) if sensor is not None else math.nan,
-            "current_amplitude_a": abs(ia), "current_phase_a": cmath.phase(ia * to_a),
-            "current_amplitude_b": abs(ib), "current_phase_b": cmath.phase(ib * to_a),
-            "input_power": float(e["input_power"]),
-        }
-
-    def losses(self):
-        """Loss breakdown [W] at the present state (:class:`~.performance.Losses`)."""
-        return self._losses
+        return Terminals(
+            sensor_available=sensor is not None,
+            sensor_amplitude=abs(sensor) if sensor is not None else math.nan,
+            sensor_phase=cmath.phase(sensor * to_a) if sensor is not None else math.nan,
+            current_amplitude_a=abs(ia), current_phase_a=cmath.phase(ia * to_a),
+            current_amplitude_b=abs(ib), current_phase_b=cmath.phase(ib * to_a),
+            input_power=float(e["input_power"]),
+        )
 
     def _compute_electrical(self):
         v = self.voltages()
@@ -796,14 +833,13 @@ class MotorSimulator:
             "stator_loss": out[6].real, "lam": out[7:9].copy(),
         }
 
-    def rotor_modal(self):
+    @staticmethod
+    def _rotor_modal(zc, zs, o):
         """Rotor pair (Z_c, Z_s) from the slaved rotor waves b± = r± a± [m kg^½]."""
-        zc, zs = (complex(z) for z in self.stator_modal)
         plus, minus = 0.5 * (zc + 1j * zs), 0.5 * (zc - 1j * zs)
-        o = self.out.tolist()
         r_major = complex(o[O_RP_RE], o[O_RP_IM])
         r_minor = complex(o[O_RM_RE], o[O_RM_IM])
         forward = o[O_DOMINANT] > 0
         b_plus = (r_major if forward else r_minor) * plus
         b_minus = (r_minor if forward else r_major) * minus
-        return np.array([b_plus + b_minus, -1j * (b_plus - b_minus)])
+        return b_plus + b_minus, -1j * (b_plus - b_minus)
