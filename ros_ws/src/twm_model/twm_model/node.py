@@ -28,10 +28,8 @@ from twm_msgs.msg import DriveCommand, ElectricalFeedback, MotorState
 from twm_msgs.srv import Reset, SetLoad
 
 from . import outputs
-from .physics.realtime import opmap, transient
-from .physics.realtime.thermal import load_parameters
-from .physics.structure.presets import PresetError, load_preset
-from .runtime import KELVIN, LOAD_PARAMETERS, MotorRuntime, check_parameters
+from .physics.structure.presets import PresetError
+from .runtime import LOAD_PARAMETERS, PARAMETERS, check_parameters, from_parameters
 
 
 class TakenByTheNode(CallbackGroup):
@@ -67,59 +65,19 @@ class MotorModelNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__("twm_model", **kwargs)
-        d = ParameterDescriptor
-        self.declare_parameter("preset", "usr60", d(description="motor preset name or YAML path"))
-        self.declare_parameter("rotor", "", d(description="rotor key of the preset's array ('' = default)"))
-        self.declare_parameter("ideal_wave", False, d(description="degenerate, aligned modes (no Δf, Δθ)"))
-        self.declare_parameter("ambient_temperature", 22.0, d(description="ambient [degC]"))
-        self.declare_parameter("cooling", "natural", d(description="'natural' or 'forced_air'"))
-        self.declare_parameter("cooling_air_temperature", 15.0, d(description="forced-air inlet [degC]"))
-        for name, default, text in (("load_constant_torque", 0.0, "[N m]"), ("load_viscous", 0.0, "[N m s/rad]"),
-                                    ("load_stiffness", 0.0, "[N m/rad]"), ("load_spring_zero", 0.0, "[rad]"),
-                                    ("load_inertia", 0.0, "[kg m^2]")):
-            self.declare_parameter(name, default, d(description=f"shaft load {text}"))
-        self.declare_parameter("load_use_topic", False, d(description="add the load_torque topic's torque"))
-        self.declare_parameter("physics_rate", 1000.0, d(description="physics steps per second [Hz]"))
-        self.declare_parameter("publish_rate", 100.0, d(description="output rate [Hz]"))
-        self.declare_parameter("joint_name", "twm_shaft", d(description="JointState joint name"))
-        self.declare_parameter("command_timeout", 0.5, d(description="drive off after this long without a "
-                                                                     "command [s]; 0 disables"))
-        self.declare_parameter("mode", "realtime", d(description="'realtime' or 'stepping'"))
-        self.declare_parameter("step_sync", True, d(description="stepping: wait for a DriveCommand stamped "
-                                                                "at the current time"))
-        self.declare_parameter("step_sync_timeout", 10.0, d(description="stepping: wall-clock wait [s]"))
-        self.declare_parameter("peer_timeout", 30.0, d(description="stepping with step_sync: wall-clock wait at "
-                                                                  "t = 0 for the commanding peer [s]"))
-        self.declare_parameter("duration", 0.0, d(description="stepping: stop after this long [s]; 0: never"))
-
+        for name, (default, text) in PARAMETERS.items():
+            self.declare_parameter(name, default, ParameterDescriptor(description=text))
         self._warned = {}
         p = self.get_parameter
         self.mode = p("mode").value
-        if self.mode not in ("realtime", "stepping"):
-            raise ValueError(f"parameter mode must be 'realtime' or 'stepping', got {self.mode!r}")
-        preset_name, rotor = p("preset").value, p("rotor").value or None
-        self.preset = load_preset(preset_name, rotor)
-        self.get_logger().info(f"loading the operating-point map of {self.preset.name} rotor {self.preset.rotor.key}"
+        preset = p("preset").value
+        self.get_logger().info(f"loading the operating-point map of {preset} rotor {p('rotor').value or '(default)'}"
                                " (built from the full model on first use, cached afterwards)")
         started = time.monotonic()
-        self.map = opmap.load_or_build(preset_name, self.preset.rotor.key, ideal=p("ideal_wave").value,
-                                       progress=self._map_progress)
+        self.runtime = from_parameters({name: p(name).value for name in PARAMETERS}, progress=self._map_progress)
         self.get_logger().info(f"map ready in {time.monotonic() - started:.1f} s")
-        physics_rate = p("physics_rate").value
-        publish_rate = p("publish_rate").value
-        if not (physics_rate > 0 and publish_rate > 0 and physics_rate >= publish_rate):
-            raise ValueError("need physics_rate >= publish_rate > 0")
-        steps_per_period = max(1, int(round(physics_rate / publish_rate)))
-        self.period = steps_per_period / physics_rate
-        sim = transient.MotorSimulator(self.map, load_parameters(self.preset), dt=1.0 / physics_rate,
-                                       ambient=p("ambient_temperature").value + KELVIN,
-                                       forced_air=p("cooling").value == "forced_air",
-                                       air_temperature=p("cooling_air_temperature").value + KELVIN)
-        self.runtime = MotorRuntime(sim, steps_per_period=steps_per_period, mode=self.mode,
-                                    band=self.preset.drive_band, command_timeout=p("command_timeout").value,
-                                    label=f"{self.preset.name} rotor {self.preset.rotor.key}",
-                                    hardware_id=self.preset.name)
-        self.runtime.set_load(**{field: p(name).value for name, field in LOAD_PARAMETERS.items()})
+        self.preset = self.runtime.preset
+        self.period = self.runtime.period_ns * 1e-9
         self.joint_name = p("joint_name").value
 
         # no publisher-side QoS event handlers: each is one more entity the executor walks on every wake-up

@@ -18,9 +18,37 @@ import math
 from dataclasses import dataclass, field
 
 from .physics.drive import Drive
-from .physics.realtime.transient import Load
+from .physics.realtime import opmap
+from .physics.realtime.thermal import load_parameters
+from .physics.realtime.transient import Load, MotorSimulator
+from .physics.structure.presets import load_preset
 
 KELVIN = 273.15
+#: The model's parameters: name -> (default, description). The node declares them; :func:`from_parameters`
+#: builds the runtime from them.
+PARAMETERS = {
+    "preset": ("usr60", "motor preset name or YAML path"),
+    "rotor": ("", "rotor key of the preset's array ('' = default)"),
+    "ideal_wave": (False, "degenerate, aligned modes (no Δf, Δθ)"),
+    "ambient_temperature": (22.0, "ambient [degC]"),
+    "cooling": ("natural", "'natural' or 'forced_air'"),
+    "cooling_air_temperature": (15.0, "forced-air inlet [degC]"),
+    "load_constant_torque": (0.0, "shaft load [N m]"),
+    "load_viscous": (0.0, "shaft load [N m s/rad]"),
+    "load_stiffness": (0.0, "shaft load [N m/rad]"),
+    "load_spring_zero": (0.0, "shaft load [rad]"),
+    "load_inertia": (0.0, "shaft load [kg m^2]"),
+    "load_use_topic": (False, "add the load_torque topic's torque"),
+    "physics_rate": (1000.0, "physics steps per second [Hz]"),
+    "publish_rate": (100.0, "output rate [Hz]"),
+    "joint_name": ("twm_shaft", "JointState joint name"),
+    "command_timeout": (0.5, "drive off after this long without a command [s]; 0 disables"),
+    "mode": ("realtime", "'realtime' or 'stepping'"),
+    "step_sync": (True, "stepping: wait for a DriveCommand stamped at the current time"),
+    "step_sync_timeout": (10.0, "stepping: wall-clock wait [s]"),
+    "peer_timeout": (30.0, "stepping with step_sync: wall-clock wait at t = 0 for the commanding peer [s]"),
+    "duration": (0.0, "stepping: stop after this long [s]; 0: never"),
+}
 #: Largest drive amplitude accepted [V peak] (the Shinsei driver's ~150 V_p with margin; Table 5.1 ends at 200).
 MAX_AMPLITUDE = 400.0
 #: Parameters that may change at run time (the others are read once at start-up).
@@ -84,6 +112,34 @@ class Diagnostic:
     name: str = "twm_model: motor"
 
 
+def from_parameters(params, progress=None):
+    """A :class:`MotorRuntime` for parameter values ``params`` (missing ones take :data:`PARAMETERS`' defaults).
+
+    Loads the preset and its operating-point map (built on first use, then cached: ``progress(done, total)``
+    hears of the build). Raises ValueError (or PresetError) for values that make no motor.
+    """
+    p = {name: default for name, (default, _) in PARAMETERS.items()} | dict(params)
+    unknown = sorted(set(params) - set(PARAMETERS))
+    if unknown:
+        raise ValueError(f"unknown model parameter(s) {', '.join(unknown)}")
+    if p["mode"] not in ("realtime", "stepping"):
+        raise ValueError(f"parameter mode must be 'realtime' or 'stepping', got {p['mode']!r}")
+    if not (p["physics_rate"] > 0 and p["publish_rate"] > 0 and p["physics_rate"] >= p["publish_rate"]):
+        raise ValueError("need physics_rate >= publish_rate > 0")
+    reason = check_parameters({k: p[k] for k in RUNTIME_PARAMETERS})
+    if reason:
+        raise ValueError(reason)
+    preset = load_preset(p["preset"], p["rotor"] or None)
+    table = opmap.load_or_build(p["preset"], preset.rotor.key, ideal=p["ideal_wave"], progress=progress)
+    sim = MotorSimulator(table, load_parameters(preset), dt=1.0 / p["physics_rate"],
+                         ambient=p["ambient_temperature"] + KELVIN, forced_air=p["cooling"] == "forced_air",
+                         air_temperature=p["cooling_air_temperature"] + KELVIN)
+    runtime = MotorRuntime(sim, steps_per_period=max(1, int(round(p["physics_rate"] / p["publish_rate"]))),
+                           mode=p["mode"], band=preset.drive_band, command_timeout=p["command_timeout"], preset=preset)
+    runtime.set_load(**{field: p[name] for name, field in LOAD_PARAMETERS.items()})
+    return runtime
+
+
 class MotorRuntime:
     """The model node's time loop and command handling (module docstring).
 
@@ -97,11 +153,11 @@ class MotorRuntime:
         Drive band of the preset [Hz]; commands outside are rejected.
     command_timeout : float
         Output off after this long without a valid DriveCommand [s]; 0 disables.
-    label : str
-        Preset and rotor, for the diagnostics; ``hardware_id``: the preset's name.
+    preset : Preset, optional
+        The motor's preset (named in the diagnostics).
     """
 
-    def __init__(self, sim, *, steps_per_period, mode, band, command_timeout, label="", hardware_id=""):
+    def __init__(self, sim, *, steps_per_period, mode, band, command_timeout, preset=None):
         if mode not in ("stepping", "realtime"):
             raise ValueError(f"mode must be 'stepping' or 'realtime', got {mode!r}")
         self.sim = sim
@@ -110,7 +166,9 @@ class MotorRuntime:
         self.mode = mode
         self.band = tuple(band)
         self.command_timeout = float(command_timeout)
-        self.label, self.hardware_id = label, hardware_id
+        self.preset = preset
+        self.label = f"{preset.name} rotor {preset.rotor.key}" if preset else ""
+        self.hardware_id = preset.name if preset else ""
         self.counters = {"commands": 0, "rejected": 0, "timeouts": 0, "sync_timeouts": 0}
         self.last_rejection = ""
         self.timed_out = False
@@ -183,7 +241,7 @@ class MotorRuntime:
         due = [c for c in self.pending if c[0] <= t_ns]
         if due:
             self.pending = [c for c in self.pending if c[0] > t_ns]
-            stamp, drive = max(due, key=lambda c: c[0])
+            stamp, drive = max(reversed(due), key=lambda c: c[0])  # the newest stamp; of equal ones the last
             self._apply(drive, stamp)
         timed_out = self._check_timeout(t_ns)
         self.sim.step(self.steps_per_period)
