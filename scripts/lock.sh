@@ -1,18 +1,25 @@
 #!/usr/bin/env bash
 # Re-resolve requirements/requirements.in into requirements/requirements.lock (exact pins).
 # Resolves in a throw-away venv with the same interpreter `make setup` uses; touches nothing else.
+# The pins of the current lock constrain the resolution (a new requirement adds its own pins and moves no
+# others); TWM_LOCK_UPGRADE=1 re-resolves everything to the newest versions.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PYTHON="${PYTHON:-python3}"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 "$PYTHON" -m venv "$tmp/venv"
+constraints=""
+if [[ -z "${TWM_LOCK_UPGRADE:-}" && -f requirements/requirements.lock ]]; then
+  grep -v '^#' requirements/requirements.lock > "$tmp/constraints.txt"
+  constraints="-c $tmp/constraints.txt"
+fi
 # The resolver needs no ROS environment; keep a surrounding venv's bootstrap variables out.
 env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE -u LD_LIBRARY_PATH \
   "$tmp/venv/bin/python" -m pip install -q --upgrade pip
 env -u _ROS_WHEELS_BOOTSTRAP_COMPLETE -u LD_LIBRARY_PATH \
   "$tmp/venv/bin/python" -m pip install -q --dry-run --ignore-installed \
-  --report "$tmp/report.json" -r requirements/requirements.in
+  --report "$tmp/report.json" -r requirements/requirements.in $constraints
 "$tmp/venv/bin/python" - "$tmp/report.json" > requirements/requirements.lock.new <<'PY'
 import json
 import sys
