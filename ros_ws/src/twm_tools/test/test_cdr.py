@@ -1,8 +1,9 @@
 """The CDR encoder against rclpy's serialisation, for every message type twm records, on random values.
 
 rclpy leaves padding bytes uninitialised, and its buffer has the length of rmw's size estimate, which counts
-the alignment of empty sequences that Fast CDR does not write (unused bytes after the last field), so the bytes are compared where rclpy's are not padding: the encoder's bytes are a prefix of
-rclpy's except where they are zero (padding, never garbage), and rclpy decodes them back to the very message.
+the alignment of empty sequences that Fast CDR does not write (unused bytes after the last field). So the
+bytes are compared where rclpy's are not padding: the encoder's are a prefix of rclpy's except where they
+are zero (padding, never garbage), and rclpy decodes them back to the very message.
 """
 
 import math
