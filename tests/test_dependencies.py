@@ -31,6 +31,10 @@ ROSDEP_KEYS = {
     "mcap_ros2": "python3-mcap-ros2-support-pip",
     "rosbags": "python3-rosbags-pip",
     "rerun": "python3-rerun-sdk-pip",
+    "hypothesis": "python3-hypothesis",
+    "pyarrow": "python3-pyarrow-pip",
+    "dask": "python3-dask",
+    "distributed": "python3-distributed",
 }
 # ROS packages whose import name is the package name
 ROS_PACKAGES = {
