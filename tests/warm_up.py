@@ -60,7 +60,7 @@ def warm_up(duration, *, rotor="0.115", ambient=22.0, cooling="natural", valve_a
     for k in range(n):
         t = k * period
         if valve_at is not None and t >= valve_at:
-            sim.thermal.set_boundary(forced_air=True)
+            sim.set_thermal_boundary(forced_air=True)
         driver.temperature_sample(t, sim.thermal.temperatures[0] - KELVIN)  # the thermistor on the stator hub
         applied, _ = driver.update(Feedback(t=t, **dataclasses.asdict(sim.snapshot().terminals)))
         if applied.enable:

@@ -57,7 +57,7 @@ def test_heat_split_puts_polymer_losses_on_the_rotor():
                     polymer_shear=0.2, friction=2.0)
     q = heat_split(losses)
     assert q == pytest.approx([1.0 + 0.1 + 2.0 + 1.0, 0.5 + 1.5 + 0.2 + 1.0])
-    assert q.sum() == pytest.approx(losses.total)
+    assert sum(q) == pytest.approx(losses.total)
 
 
 def test_bad_parameters_are_named():

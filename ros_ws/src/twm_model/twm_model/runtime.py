@@ -218,8 +218,7 @@ class MotorRuntime:
     def set_parameters(self, values, current):
         """Apply run-time parameter ``values`` (already checked, :func:`check_parameters`); ``current``: every
         parameter's present value (the load is rebuilt from it)."""
-        thermal = self.sim.thermal
-        thermal.set_boundary(
+        self.sim.set_thermal_boundary(
             ambient=values["ambient_temperature"] + KELVIN if "ambient_temperature" in values else None,
             forced_air=(values["cooling"] == "forced_air") if "cooling" in values else None,
             air_temperature=values["cooling_air_temperature"] + KELVIN if "cooling_air_temperature" in values else None)

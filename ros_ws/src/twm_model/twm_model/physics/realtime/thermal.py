@@ -86,7 +86,7 @@ def heat_split(losses):
     """Heat into (stator, rotor) [W] from a loss breakdown (:class:`~.performance.Losses` fields)."""
     stator = losses.dielectric + losses.piezoelectric + losses.stator + 0.5 * losses.friction
     rotor = losses.rotor + losses.polymer_normal + losses.polymer_shear + 0.5 * losses.friction
-    return np.array([stator, rotor])
+    return stator, rotor
 
 
 class ThermalNetwork:

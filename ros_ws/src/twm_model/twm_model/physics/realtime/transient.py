@@ -21,9 +21,10 @@ State and equations (SI, kelvin):
   about that point (an error of order JACOBIAN_REUSE², ~5e-8 of the motion); see :func:`_advance`.
 * Unpowered (no wave), the rotor is held by static friction up to μ f_preload r (times the faces) — a
   defining feature of these motors — and slides with that torque beyond it (Karnopp stick-slip).
-* Temperatures: the three-node network of :mod:`.thermal`, heated by the loss breakdown; the stator
-  temperature sets Λ_s, Θ̃ and C_p (through the map's linear tables: resonance falls with temperature),
-  the rotor temperature the polymer and rotor response (through the map's temperature axis).
+* Temperatures: the three-node network of :mod:`.thermal`, heated by the loss breakdown integrated over
+  :data:`THERMAL_PERIOD`; the stator temperature sets Λ_s, Θ̃ and C_p (through the map's linear tables:
+  resonance falls with temperature), the rotor temperature the polymer and rotor response (through the map's
+  temperature axis).
 
 Voltage harmonics and the contact's higher harmonics are not part of the transient model (the steady-state
 non-ideal solver has them); the fundamental of a non-ideal wave is.
@@ -60,6 +61,10 @@ MAX_SPLIT = 256
 #: While the state stays this close (relative) to where the Jacobian was taken, the step keeps it and expands
 #: the contact about that point instead of a map lookup (:func:`_advance`).
 JACOBIAN_REUSE = 1e-3
+#: Period of the thermal network's update [s]: the loss heat is integrated over it, and the temperatures the
+#: physics sees (Λ_s, Θ̃, C_p; the polymer and rotor through the map) change at its end. The network's time
+#: constants are minutes: a warm-up moves the stator by ~4 mK per period.
+THERMAL_PERIOD = 0.1
 
 
 @dataclass
@@ -672,6 +677,10 @@ class MotorSimulator:
                         np.zeros((0, 0, 2), complex) if no_sensor else np.ascontiguousarray(opmap_.theta_sensor),
                         np.zeros((0, 0), complex) if no_sensor else np.ascontiguousarray(opmap_.c_sensor))
         self._electrical_out = np.empty(9, complex)
+        self._electrical = None
+        self._phasors = (0j, 0j)
+        self._heat, self._heat_time = [0.0, 0.0], 0.0
+        self._rotor_inertia = float(c["rotor_inertia"])
         self._maps = opmap_.kernel_arrays()
         self._cache = opmap.new_cache(self._maps[0], self._maps[5])
         self._g_v = np.ascontiguousarray(opmap_.voltage, dtype=float)
@@ -686,7 +695,11 @@ class MotorSimulator:
         self.drive = drive
         if drive is not None:
             self._frequency = float(drive.frequency)
-        self._refresh()
+            v_a, v_b = drive.phasors()
+            self._phasors = (complex(v_a), complex(v_b))
+        else:
+            self._phasors = (0j, 0j)
+        self._electrical = None  # the terminals change with the drive at once
 
     @property
     def frequency(self):
@@ -696,43 +709,69 @@ class MotorSimulator:
     def set_load(self, load):
         self.load = load
 
+    def set_thermal_boundary(self, ambient=None, forced_air=None, air_temperature=None):
+        """Change ambient [K], forced-air cooling or the cooling-air temperature [K] from now on."""
+        self._update_thermal()
+        self.thermal.set_boundary(ambient=ambient, forced_air=forced_air, air_temperature=air_temperature)
+
     def reset(self, keep_position=False):
         """Rotor at rest, no wave, temperatures to ambient."""
         angle = self.state[ANGLE]
         self.state[:] = 0.0
         if keep_position:
             self.state[ANGLE] = angle
+        self._heat, self._heat_time = [0.0, 0.0], 0.0
         self.thermal.reset()
         self._settle_outputs()
 
     # ---- stepping -----------------------------------------------------------------------------------
     @property
     def inertia(self):
-        return float(self.map.constants["rotor_inertia"]) + self.load.inertia
+        return self._rotor_inertia + self.load.inertia
 
     def step(self, n_steps=1):
-        """Advance ``n_steps`` physics steps; temperatures and linear data are updated once per call."""
+        """Advance ``n_steps`` physics steps with the present drive, load and temperatures; the loss heat
+        goes into the thermal network every :data:`THERMAL_PERIOD`."""
         temps = self.thermal.temperatures
         ld = self.load
         load = np.array([ld.constant, ld.viscous, ld.stiffness, ld.spring_zero,
                          ld.external if ld.use_external else 0.0])
-        v_a, v_b = self.voltages()
+        v_a, v_b = self._phasors
         _advance(self.state, int(n_steps), self.dt, self._maps, self._g_v, self._g_ts, self._tables[0],
-                 self._tables[1], complex(v_a), complex(v_b), self._frequency, self.drive is not None,
+                 self._tables[1], v_a, v_b, self._frequency, self.drive is not None,
                  float(temps[0]), float(temps[1]), self._crest, self._a_min, self._fric, self.inertia, load,
                  self.jacobian_reuse, self.out, self._cache)
         elapsed = n_steps * self.dt
         self.time += elapsed
         self._refresh()
-        self.thermal.step(heat_split(self._losses), elapsed)
+        if elapsed > 0.0:
+            q_stator, q_rotor = heat_split(self._losses)
+            self._heat[0] += q_stator * elapsed
+            self._heat[1] += q_rotor * elapsed
+            self._heat_time += elapsed
+            if self._heat_time >= THERMAL_PERIOD * (1.0 - 1e-9):
+                self._update_thermal()
+
+    def _update_thermal(self):
+        """The heat accumulated since the last update into the network, as its mean power over that time."""
+        if self._heat_time > 0.0:
+            h = self._heat_time
+            self.thermal.step((self._heat[0] / h, self._heat[1] / h), h)
+            self._heat, self._heat_time = [0.0, 0.0], 0.0
 
     def _refresh(self):
-        """Recompute the electrical quantities and losses of the present state (cached until it changes)."""
-        self._electrical = self._compute_electrical()
+        """Recompute the electrical quantities and losses of the present state."""
+        self._compute_electrical()
         e, o = self._electrical, self.out
-        self._losses = Losses(dielectric=e["dielectric"], piezoelectric=e["piezoelectric"], stator=e["stator_loss"],
+        self._losses = Losses(dielectric=e[4].real, piezoelectric=e[5].real, stator=e[6].real,
                               rotor=float(o[O_ROTOR_LOSS]), polymer_normal=float(o[O_NORMAL]),
                               polymer_shear=float(o[O_SHEAR]), friction=float(o[O_FRICTION]))
+
+    def _fresh(self):
+        """The electrical quantities (:meth:`_compute_electrical`), recomputed if the drive changed since."""
+        if self._electrical is None:
+            self._refresh()
+        return self._electrical
 
     def _settle_outputs(self):
         """Fill the map outputs for the present state without advancing time."""
@@ -759,21 +798,26 @@ class MotorSimulator:
 
     def voltages(self):
         """Fundamental phasors (V_A, V_B) applied [V]; zero with the output off."""
-        if self.drive is None:
-            return np.zeros(2, complex)
-        return self.drive.phasors()
+        return np.array(self._phasors)
 
     def electrical(self):
         """Electrical quantities: voltages, currents (2.74), sensor voltage (2.61), powers [SI, complex]."""
-        return self._electrical
+        e = self._fresh()
+        return {
+            "voltage": self.voltages(), "current": e[:2].copy(),
+            "sensor": None if self.map.theta_sensor is None else complex(e[2]), "input_power": e[3].real,
+            "dielectric": e[4].real, "piezoelectric": e[5].real, "stator_loss": e[6].real, "lam": e[7:9].copy(),
+        }
 
     def losses(self):
         """Loss breakdown [W] at the present state (:class:`~..steady_state.performance.Losses`)."""
+        self._fresh()
         return self._losses
 
     def snapshot(self):
         """The motor now, as one SI record (:class:`~.snapshot.MotorSnapshot`)."""
-        st, o, e = self.state.tolist(), self.out.tolist(), self._electrical
+        e = self._fresh().tolist()
+        st, o = self.state.tolist(), self.out.tolist()
         c = self.map.constants
         speed, load = st[SPEED], o[O_LOAD]
         zc, zs = complex(st[ZC_RE], st[ZC_IM]), complex(st[ZS_RE], st[ZS_IM])
@@ -781,8 +825,8 @@ class MotorSimulator:
         rc, rs = self._rotor_modal(zc, zs, o)
         r_plus, r_minus = abs(0.5 * (rc + 1j * rs)), abs(0.5 * (rc - 1j * rs))
         t_s, t_r, t_h = self.thermal.temperatures.tolist()
-        p_in, p_out = e["input_power"], load * speed
-        lam_s = e["lam"]
+        p_in, p_out = e[3].real, load * speed
+        lam_s = e[7:9]
         return MotorSnapshot(
             t=self.time, speed=speed, position=st[ANGLE], load_torque=load, interface_torque=o[O_TORQUE],
             input_power=p_in, output_power=p_out, efficiency=p_out / p_in if p_in > 0 and p_out > 0 else 0.0,
@@ -795,7 +839,7 @@ class MotorSimulator:
             rotor_resonance=math.sqrt(float(np.interp(t_r, self.map.temperature, self._lam_r_mean))) / (2 * math.pi),
             stator_temperature=t_s, rotor_temperature=t_r, housing_temperature=t_h,
             ambient_temperature=self.thermal.ambient, held=st[LOCKED] > 0.5, status=self._status(o),
-            terminals=self._terminals(),
+            terminals=self._terminals(e),
         )
 
     def _status(self, o):
@@ -808,30 +852,26 @@ class MotorSimulator:
             return "stalled"
         return "ok"
 
-    def _terminals(self):
-        e = self._electrical
-        va = complex(e["voltage"][0])
+    def _terminals(self, e):
+        """:class:`Terminals` from the electrical quantities ``e`` (:meth:`_compute_electrical`, as a list)."""
+        va = self._phasors[0]
         to_a = cmath.exp(-1j * cmath.phase(va)) if va != 0 else 1.0
-        sensor, (ia, ib) = e["sensor"], (complex(c) for c in e["current"])
+        ia, ib = e[0], e[1]
+        has_sensor = self.map.theta_sensor is not None
         return Terminals(
-            sensor_available=sensor is not None,
-            sensor_amplitude=abs(sensor) if sensor is not None else math.nan,
-            sensor_phase=cmath.phase(sensor * to_a) if sensor is not None else math.nan,
+            sensor_available=has_sensor, sensor_amplitude=abs(e[2]) if has_sensor else math.nan,
+            sensor_phase=cmath.phase(e[2] * to_a) if has_sensor else math.nan,
             current_amplitude_a=abs(ia), current_phase_a=cmath.phase(ia * to_a),
-            current_amplitude_b=abs(ib), current_phase_b=cmath.phase(ib * to_a),
-            input_power=float(e["input_power"]),
+            current_amplitude_b=abs(ib), current_phase_b=cmath.phase(ib * to_a), input_power=e[3].real,
         )
 
     def _compute_electrical(self):
-        v = self.voltages()
+        """The electrical side (:func:`_electrical`) of the present state into ``self._electrical`` (9, complex)."""
         out = self._electrical_out
         _electrical(*self._tables, self._g_v, self._g_ts, self._drive_level(), float(self.thermal.temperatures[0]),
-                    self.stator_modal, v, 2.0 * np.pi * self._frequency, out)
-        return {
-            "voltage": v, "current": out[:2].copy(), "sensor": None if self.map.theta_sensor is None else complex(out[2]),
-            "input_power": out[3].real, "dielectric": out[4].real, "piezoelectric": out[5].real,
-            "stator_loss": out[6].real, "lam": out[7:9].copy(),
-        }
+                    self.state[ZC_RE:ZS_IM + 1].view(np.complex128), np.array(self._phasors),
+                    2.0 * np.pi * self._frequency, out)
+        self._electrical = out
 
     @staticmethod
     def _rotor_modal(zc, zs, o):
