@@ -273,17 +273,19 @@ def _contract(flat, idx, w, m, o, c):
 
 
 @jit
-def _accumulate(flat, n_all, idx, w, dw, m, channels, alt, w_alt, dw_alt, out, grads, cache, cached):
+def _accumulate(flat, idx, w, dw, m, channels, alt, w_alt, dw_alt, out, grads, cache, cached):
     """Sum the tensor-product weights (w, d/dx dw) of the nodes (flat offsets idx, counts m) times the
     channel values into ``out[c]`` and ``grads[k, c]`` (k: axes u, ρ, s). Channels with ``alt[i]`` take the
     ρ-axis weights ``w_alt``/``dw_alt`` instead of ``w[3]``/``dw[3]``.
 
     Values are first contracted over (f, x) per node of the last three axes. With a non-empty ``cached``
-    (flags per such node; ``cache``: their ``n_all`` channels) each node is contracted once and reused, which
-    is valid while f and x stay the same (:func:`lookup_kernel` sees to that).
+    (per such node and channel, the generation ``cached[-1]`` it was contracted in; ``cache``: the values)
+    each is contracted once, when first asked for, and reused, which is valid while f and x stay the same
+    (:func:`lookup_kernel` starts a new generation when they change).
     """
     n_ch = channels.size
     use_cache = cached.size > 0
+    generation = cached[-1] if use_cache else 0
     node = np.empty(n_ch)
     for a2 in range(m[2]):
         w2, d2 = w[2, a2], dw[2, a2]
@@ -299,13 +301,12 @@ def _accumulate(flat, n_all, idx, w, dw, m, channels, alt, w_alt, dw_alt, out, g
                     continue
                 o = idx[2, a2] + idx[3, a3] + idx[4, a4]
                 if use_cache:
-                    key = o // n_all
-                    if not cached[key]:
-                        for c in range(n_all):
-                            cache[o + c] = _contract(flat, idx, w, m, o, c)
-                        cached[key] = True
                     for ci in range(n_ch):
-                        node[ci] = cache[o + channels[ci]]
+                        k = o + channels[ci]
+                        if cached[k] != generation:
+                            cache[k] = _contract(flat, idx, w, m, o, channels[ci])
+                            cached[k] = generation
+                        node[ci] = cache[k]
                 else:
                     for ci in range(n_ch):
                         node[ci] = _contract(flat, idx, w, m, o, channels[ci])
@@ -357,22 +358,23 @@ def _interp5(values, grids0, grids1, grids2, grids3, grids4, cubic, x, channels,
                 w_alt[m[3]] = -w0[b]
                 m[3] += 1
     _offsets(values, idx, m)
-    _accumulate(values.reshape(-1), values.shape[5], idx, w, dw, m, channels, correction, w_alt, dw_alt, out, grads,
+    _accumulate(values.reshape(-1), idx, w, dw, m, channels, correction, w_alt, dw_alt, out, grads,
                 cache, cached)
 
 
 @jit
 def new_cache(fine, coarse):
-    """An empty :func:`lookup_kernel` cache for these tables: (key (f, x), fine node values, their flags,
-    coarse node values, their flags); a node is one of (u, s) [fine] or (u, ρ, s) [coarse], with all channels."""
-    n_fine = fine.shape[2] * fine.shape[3]
-    n_coarse = coarse.shape[2] * coarse.shape[3] * coarse.shape[4]
-    return (np.full(2, np.nan), np.empty(n_fine * fine.shape[4]), np.zeros(n_fine, np.bool_),
-            np.empty(n_coarse * coarse.shape[5]), np.zeros(n_coarse, np.bool_))
+    """An empty :func:`lookup_kernel` cache for these tables: (key (f, x), fine node values, their generations,
+    coarse node values, their generations), a value and a generation per channel of each node, a node being
+    one of (u, s) [fine] or (u, ρ, s) [coarse]; the last entry of each generation array is the current one."""
+    n_fine = fine.shape[2] * fine.shape[3] * fine.shape[4]
+    n_coarse = coarse.shape[2] * coarse.shape[3] * coarse.shape[4] * coarse.shape[5]
+    return (np.full(2, np.nan), np.empty(n_fine), np.zeros(n_fine + 1, np.int64), np.empty(n_coarse),
+            np.zeros(n_coarse + 1, np.int64))
 
 
 #: No cache: every lookup contracts its nodes afresh.
-NO_CACHE = (np.empty(0), np.empty(0), np.zeros(0, np.bool_), np.empty(0), np.zeros(0, np.bool_))
+NO_CACHE = (np.empty(0), np.empty(0), np.zeros(0, np.int64), np.empty(0), np.zeros(0, np.int64))
 
 _FINE_CUBIC = np.array([True, True, True, False, False])
 _COARSE_CUBIC = np.array([False, False, True, False, False])
@@ -403,8 +405,8 @@ def lookup_kernel(fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t
     key, fine_cache, fine_cached, coarse_cache, coarse_cached = cache
     if key.size > 0 and not (key[0] == f and key[1] == xt):
         key[0], key[1] = f, xt
-        fine_cached[:] = False
-        coarse_cached[:] = False
+        fine_cached[-1] += 1  # a new generation: every value contracted before is stale
+        coarse_cached[-1] += 1
     n_out = out.size
     for c in range(n_out):
         out[c] = 0.0
