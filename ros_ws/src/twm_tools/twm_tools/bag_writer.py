@@ -31,10 +31,9 @@ from typing import Any
 import yaml
 from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
-from mcap.writer import CompressionType, IndexType
-from mcap.writer import Writer as McapWriter
 
 from twm_tools import ros_types
+from twm_tools.mcap_file import McapFile
 
 METADATA_FILE = "metadata.yaml"
 ROSBAG2_VERSION = 9
@@ -126,22 +125,6 @@ class _Unbuffered(io.RawIOBase):
         super().close()
 
 
-class _Stream:
-    """Duck-typed stream for mcap.Writer (not a RawIOBase, so the Writer does not wrap it in a buffer)."""
-
-    def __init__(self, raw: _Unbuffered):
-        self.raw = raw
-
-    def write(self, data):
-        return self.raw.write(data)
-
-    def tell(self):
-        return self.raw.tell()
-
-    def flush(self):
-        pass
-
-
 def _write_yaml_atomically(path: pathlib.Path, data: Any):
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=False))
@@ -199,7 +182,6 @@ def bag_metadata(
     }
 
 
-_COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE, "": CompressionType.NONE}
 
 
 class BagWriter:
@@ -234,23 +216,10 @@ class BagWriter:
         self._clock = clock
         self._lock = threading.RLock()
         self._raw = _Unbuffered(self.mcap_path)
-        self._writer = McapWriter(
-            _Stream(self._raw),
-            chunk_size=1 << 62,  # chunks are closed here (size and age), never by the library
-            compression=_COMPRESSION[compression],
-            index_types=IndexType.ALL,
-            repeat_channels=True,
-            repeat_schemas=True,
-            use_chunking=True,
-            use_statistics=True,
-            use_summary_offsets=True,
-            enable_crcs=True,
-        )
-        self._writer.start(profile="ros2", library=LIBRARY)
+        self._writer = McapFile(self._raw, profile="ros2", library=LIBRARY, compression=self.compression)
         self._schemas: dict[str, int] = {}
         self.topics: dict[str, TopicInfo] = {}
         self._sequence: dict[str, int] = {}
-        self._chunk_bytes = 0
         self._chunk_opened = None
         self._start_ns = None
         self._end_ns = 0
@@ -279,18 +248,16 @@ class BagWriter:
             type_name = ros_types.normalize(type_name)
             if type_name not in self._schemas:
                 text = definition if definition is not None else ros_types.message_definition(type_name)
-                self._schemas[type_name] = self._writer.register_schema(type_name, "ros2msg", text.encode())
+                self._schemas[type_name] = self._writer.add_schema(type_name, "ros2msg", text.encode())
             if type_hash is None:
                 try:
                     type_hash = ros_types.type_hash(type_name)
                 except ros_types.UnknownTypeError:
                     type_hash = ""
             profiles = list(offered_qos_profiles) if offered_qos_profiles is not None else [qos_profile()]
-            channel_id = self._writer.register_channel(
-                topic=name,
-                message_encoding=serialization_format,
-                schema_id=self._schemas[type_name],
-                metadata={"offered_qos_profiles": dump_qos(profiles), "topic_type_hash": type_hash},
+            channel_id = self._writer.add_channel(
+                name, serialization_format, self._schemas[type_name],
+                {"offered_qos_profiles": dump_qos(profiles), "topic_type_hash": type_hash},
             )
             info = TopicInfo(name, type_name, serialization_format, profiles, type_hash, channel_id)
             self.topics[name] = info
@@ -303,23 +270,17 @@ class BagWriter:
             self._check_open()
             info = self.topics[topic]
             log_time = int(log_time)
-            self._sequence[topic] += 1
-            self._writer.add_message(
-                channel_id=info.channel_id,
-                log_time=log_time,
-                data=bytes(data),
-                publish_time=int(log_time if publish_time is None else publish_time),
-                sequence=int(self._sequence[topic] if sequence is None else sequence) & 0xFFFFFFFF,
-            )
+            seq = self._sequence[topic] = self._sequence[topic] + 1
+            self._writer.add_message(info.channel_id, log_time, data, log_time if publish_time is None else
+                                     int(publish_time), (seq if sequence is None else int(sequence)) & 0xFFFFFFFF)
             info.message_count += 1
-            self._start_ns = log_time if self._start_ns is None else min(self._start_ns, log_time)
-            self._end_ns = max(self._end_ns, log_time)
+            if self._start_ns is None or log_time < self._start_ns:
+                self._start_ns = log_time
+            if log_time > self._end_ns:
+                self._end_ns = log_time
             if self._chunk_opened is None:
                 self._chunk_opened = self._clock()
-            self._chunk_bytes += len(data) + 31
-            if self._chunk_bytes >= self.chunk_size:
-                self._flush_locked()
-            elif self._clock() - self._chunk_opened >= self.chunk_interval:
+            if self._writer.chunk_bytes >= self.chunk_size or self._clock() - self._chunk_opened >= self.chunk_interval:
                 self._flush_locked()
 
     def maybe_flush(self):
@@ -367,12 +328,11 @@ class BagWriter:
 
     def _flush_locked(self):
         if self._chunk_opened is not None:
-            self._writer.flush()  # finalises the chunk and writes its message indexes (straight to the OS)
+            self._writer.flush_chunk()  # the chunk and its message indexes, straight to the OS
             self.chunks_written += 1
             if self._fsync:
                 self._raw.fsync()
             self._chunk_opened = None
-            self._chunk_bytes = 0
         self._flushed_counts = {name: t.message_count for name, t in self.topics.items()}
         self._flushed_range = (self._start_ns or 0, self._end_ns)
         self._write_metadata_file(flushed=True)
@@ -511,13 +471,14 @@ def repair(bag, *, backup: bool = True, compression: str = "zstd") -> RepairRepo
     tmp = mcap_path.with_name(mcap_path.name + ".repairing")
     if tmp.exists():
         tmp.unlink()
-    writer = McapWriter(str(tmp), compression=_COMPRESSION[compression])
-    writer.start(profile=found.header.profile or "ros2", library=found.header.library or LIBRARY)
+    out = open(tmp, "wb")
+    writer = McapFile(out, profile=found.header.profile or "ros2", library=found.header.library or LIBRARY,
+                      compression=compression)
     schema_ids, channel_ids, topics = {}, {}, {}
     for sid, schema in sorted(found.schemas.items()):
-        schema_ids[sid] = writer.register_schema(schema.name, schema.encoding, schema.data)
+        schema_ids[sid] = writer.add_schema(schema.name, schema.encoding, schema.data)
     for cid, ch in sorted(found.channels.items()):
-        channel_ids[cid] = writer.register_channel(ch.topic, ch.message_encoding, schema_ids.get(ch.schema_id, 0), ch.metadata)
+        channel_ids[cid] = writer.add_channel(ch.topic, ch.message_encoding, schema_ids.get(ch.schema_id, 0), ch.metadata)
         schema = found.schemas.get(ch.schema_id)
         topics[cid] = TopicInfo(
             name=ch.topic,
@@ -532,6 +493,8 @@ def repair(bag, *, backup: bool = True, compression: str = "zstd") -> RepairRepo
         if m.channel_id not in channel_ids:
             continue
         writer.add_message(channel_ids[m.channel_id], m.log_time, m.data, m.publish_time, m.sequence)
+        if writer.chunk_bytes >= 1 << 20:
+            writer.flush_chunk()
         topics[m.channel_id].message_count += 1
         start = m.log_time if start is None else min(start, m.log_time)
         end = max(end, m.log_time)
@@ -548,6 +511,7 @@ def repair(bag, *, backup: bool = True, compression: str = "zstd") -> RepairRepo
             writer.add_metadata(rec.name, rec.metadata)
     writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(meta, sort_keys=False)})
     writer.finish()
+    out.close()
     backup_path = None
     if backup:
         backup_path = mcap_path.with_name(mcap_path.name + ".orig")

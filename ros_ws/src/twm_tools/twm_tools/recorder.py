@@ -34,7 +34,7 @@ from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
-from twm_tools import ros_qos, ros_types
+from twm_tools import cdr, ros_qos, ros_types
 from twm_tools.bag_writer import BagWriter
 
 TWM_TOPICS_REGEX = r"^/twm/|^/diagnostics$"
@@ -180,17 +180,16 @@ class Recorder:
     def write(self, topic: str, msg, log_time: int, type_name: str | None = None):
         """Write a message straight into the bag (no DDS round trip): for what this process publishes itself.
 
-        ``msg`` is a message instance or its CDR bytes (then ``type_name`` is required).
+        ``msg`` is a message instance (serialised by :mod:`twm_tools.cdr`: zero padding, so the bytes are the
+        same every run) or its CDR bytes (then ``type_name`` is required).
         """
-        from rclpy.serialization import serialize_message
-
         if self.closed:
             return
         if isinstance(msg, (bytes, bytearray)):
             data = bytes(msg)
         else:
-            data = serialize_message(msg)
             type_name = type_name or ros_types.type_name_of(msg)
+            data = cdr.serialize(type_name, cdr.values_of(msg))
         if topic not in self.writer.topics:
             self.writer.add_topic(topic, type_name)
         self.writer.write(topic, data, int(log_time))
