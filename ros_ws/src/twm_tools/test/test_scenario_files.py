@@ -129,7 +129,7 @@ def test_changes_due_at_zero_become_start_parameters():
     ]))
     runner = ScenarioRunner(s, mode="stepping")
     model, driver = runner.node_parameters()
-    command, faults, load = runner.command, runner._faults0, runner._load
+    command, faults, load = runner.schedule.command, runner.schedule.first(), runner._load
     assert model["mode"] == "stepping" and model["step_sync"] is True
     assert model["ambient_temperature"] == 25.0 and model["cooling"] == "forced_air"
     assert model["load_constant_torque"] == 0.1

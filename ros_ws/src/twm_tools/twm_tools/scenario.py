@@ -121,6 +121,73 @@ class Scenario:
         return "\n".join(lines)
 
 
+#: DriverCommand fields before the first command step.
+IDLE_COMMAND = {"enable": False, "direction": 1, "speed_setpoint": 0.0, "tracking_mode": 0, "speed_mode": 0,
+                "fixed_frequency": 0.0}
+
+
+class Schedule:
+    """What a scenario does, and when, for any runner (the nodes on a graph, or the in-process engine).
+
+    Changes due at t = 0 become start parameters (:meth:`start_parameters`), except faults, notes and load
+    torques, which :meth:`first` returns for the first tick; :meth:`due` returns, tick by tick, the steps due
+    up to scenario time ``tau``. Command steps update :attr:`command`, the DriverCommand the upstream sends
+    every tick.
+    """
+
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        self.command = dict(IDLE_COMMAND)
+        self._first = []
+        self._later = [e for e in scenario.events if e.t > 0.0]
+
+    def start_parameters(self):
+        """(model parameters, driver parameters) at start: the scenario's, with the changes due at t = 0."""
+        model, driver = dict(self.scenario.model), dict(self.scenario.driver)
+        self.command = dict(IDLE_COMMAND)
+        self._first = []
+        for e in self.scenario.events:
+            if e.t > 0.0:
+                break
+            if e.kind == "command":
+                self.command.update(e.args)
+            elif e.kind == "load":
+                model.update({LOAD_PARAMS[k]: v for k, v in e.args.items()})
+            elif e.kind == "model_params":
+                model.update(e.args)
+            elif e.kind == "driver_params":
+                driver.update(e.args)
+            elif e.kind in ("fault", "note", "load_torque"):
+                self._first.append(e)  # (a reset at 0 is a no-op: the model starts at rest)
+        return model, driver
+
+    def first(self):
+        """The changes of t = 0 that are not start parameters (faults, notes, load torques), in file order."""
+        return list(self._first)
+
+    def due(self, tau):
+        """The steps due at scenario time ``tau`` [s] not returned before, in order."""
+        out = []
+        while self._later and self._later[0].t <= tau + 1e-9:
+            e = self._later.pop(0)
+            if e.kind == "command":
+                self.command.update(e.args)
+            out.append(e)
+        return out
+
+
+def run_parameters(model, driver, model_extra=None, driver_extra=None):
+    """Start parameters of a run: the preset defaults (usr60; the driver's follows the model's), the given
+    ones, then the extra ones (``twm run --set``)."""
+    model = {"preset": "usr60", **model, **(model_extra or {})}
+    return model, {"preset": model["preset"], **driver, **(driver_extra or {})}
+
+
+def start_load(model_params):
+    """The SetLoad request the model's start parameters amount to (a load step changes some of its fields)."""
+    return {f: model_params.get(p, False if f == "use_topic" else 0.0) for f, p in LOAD_PARAMS.items()}
+
+
 def _err(where: str, text: str):
     raise ScenarioError(f"{where}: {text}")
 

@@ -35,7 +35,7 @@ import time
 
 import yaml
 
-from twm_tools.scenario import FAULTS, LOAD_FIELDS, LOAD_PARAMS, Scenario
+from twm_tools.scenario import FAULTS, LOAD_FIELDS, Scenario, Schedule, run_parameters, start_load
 
 MODEL_EXECUTABLE = ("twm_model", "twm_model")  # (executable, package)
 DRIVER_EXECUTABLE = ("twm_driver", "twm_driver_emu")
@@ -232,9 +232,7 @@ class NodeRun:
 
     # --- parameters ------------------------------------------------------------------------------------
     def node_parameters(self):
-        model, driver = self.start_parameters()
-        model = {"preset": "usr60", **model, **self.extra_model}
-        driver = {"preset": model["preset"], **driver, **self.extra_driver}
+        model, driver = run_parameters(*self.start_parameters(), self.extra_model, self.extra_driver)
         if self.mode == "stepping":
             model.update(mode="stepping", step_sync=True)
             driver.update(use_sim_time=True, command_sync=True)
@@ -248,7 +246,7 @@ class NodeRun:
         for k in ("load_constant_torque", "load_viscous", "load_stiffness", "load_spring_zero", "load_inertia"):
             if k in model:
                 model[k] = float(model[k])
-        self._load = {f: model.get(p, False if f == "use_topic" else 0.0) for f, p in LOAD_PARAMS.items()}
+        self._load = start_load(model)
         return model, driver
 
     # --- running -----------------------------------------------------------------------------------
@@ -469,7 +467,7 @@ class NodeRun:
         from twm_msgs.srv import InjectFault, Reset, SetLoad
 
         if kind == "command":
-            self.command.update(args)
+            pass  # the upstream's next DriverCommand carries it
         elif kind == "load":
             self._load.update(args)
             result = self._call(self.load_client, SetLoad.Request(**{k: self._load[k] for k in LOAD_FIELDS}), where)
@@ -584,10 +582,10 @@ class ScenarioRunner(NodeRun):
 
     def __init__(self, scenario: Scenario, **kwargs):
         self.scenario = scenario
+        self.schedule = Schedule(scenario)
         self.name = scenario.name
         self.duration = scenario.duration
         super().__init__(**kwargs)
-        self._events = [e for e in scenario.events if e.t > 0.0]
 
     def describe(self):
         return {"scenario": self.scenario.name, "source": self.scenario.source}
@@ -597,39 +595,15 @@ class ScenarioRunner(NodeRun):
 
     def start_parameters(self):
         """(model params, driver params) with the changes due at t = 0 folded in."""
-        model, driver = dict(self.scenario.model), dict(self.scenario.driver)
-        self.command = {"enable": False, "direction": 1, "speed_setpoint": 0.0, "tracking_mode": 0, "speed_mode": 0,
-                        "fixed_frequency": 0.0}
-        self._faults0 = []
-        self._notes0 = []
-        for e in self.scenario.events:
-            if e.t > 0.0:
-                break
-            if e.kind == "command":
-                self.command.update(e.args)
-            elif e.kind == "load":
-                model.update({LOAD_PARAMS[k]: v for k, v in e.args.items()})
-            elif e.kind == "model_params":
-                model.update(e.args)
-            elif e.kind == "driver_params":
-                driver.update(e.args)
-            elif e.kind == "fault":
-                self._faults0.append(e)
-            else:  # reset (the model starts at rest anyway), note, load_torque
-                self._notes0.append(e)
-        return model, driver
+        return self.schedule.start_parameters()
 
     def prime(self, t_ns):
-        for e in self._faults0:
+        for e in self.schedule.first():
             self.apply(e.kind, e.args, t_ns, f"scenario step {e.step} at 0 s", e.t, e.describe())
-        for e in self._notes0:
-            if e.kind in ("load_torque", "note"):
-                self.apply(e.kind, e.args, t_ns, f"scenario step {e.step} at 0 s", e.t, e.describe())
         self._publish_command(t_ns)
 
     def on_tick(self, t_ns, tau):
-        while self._events and self._events[0].t <= tau + 1e-9:
-            e = self._events.pop(0)
+        for e in self.schedule.due(tau):
             self.apply(e.kind, e.args, t_ns, f"scenario step {e.step} at {e.t:g} s", e.t, e.describe())
         self._publish_command(t_ns)
 
@@ -637,7 +611,7 @@ class ScenarioRunner(NodeRun):
         from twm_msgs.msg import DriverCommand
 
         msg = DriverCommand()
-        for k, v in self.command.items():
+        for k, v in self.schedule.command.items():
             setattr(msg, k, v)
         self.publish(msg, t_ns)
 
