@@ -14,7 +14,10 @@ channel is registered with its first message, with the QoS profiles its publishe
 
 Time stamps (``time_source``): ``receive`` (as rosbag2: the node's clock when the message is taken; the
 sim clock under ``use_sim_time``) or ``header`` (the message's ``header.stamp`` or ``Clock.clock`` when the
-type has one, else the receive time): deterministic for headless stepping runs.
+type has one, else the receive time): deterministic for headless stepping runs. There ``unique=True`` keeps
+one copy of a message sent again unchanged with the same stamp (a stepping model re-publishes its outputs
+while it waits, for a late peer; the driver answers such a repeat with its last update again), so the bag
+holds what happened, once, whatever the timing of the run.
 """
 
 from __future__ import annotations
@@ -76,12 +79,17 @@ class Recorder:
         queue_depth: int = 1000,
         custom_data: dict | None = None,
         callback_group=None,
+        unique: bool = False,
         **bag_options,
     ):
         if time_source not in ("receive", "header"):
             raise ValueError(f"time_source must be 'receive' or 'header', not {time_source!r}")
         self.node = node
         self.time_source = time_source
+        self.unique = unique
+        self.last_stamp: dict[str, int] = {}  # topic -> newest header stamp recorded [ns]
+        self._at_last: dict[str, set] = {}  # topic -> the messages recorded at that stamp
+        self.repeats = 0  # messages not recorded again (``unique``)
         self.queue_depth = queue_depth
         self.callback_group = callback_group
         self._explicit = set(topics or []) | set(topic_types or {})
@@ -169,6 +177,8 @@ class Recorder:
         offset = self._stamp_offsets.get(topic)
         if offset is not None and len(data) >= offset + 8:
             log_time = cdr_stamp_ns(data, offset)
+            if not self._note(topic, log_time, data):
+                return
         else:
             log_time = self.node.get_clock().now().nanoseconds
         if topic not in self.writer.topics:
@@ -176,6 +186,21 @@ class Recorder:
             self.writer.add_topic(topic, self._types[topic], offered_qos_profiles=offered)
         publish_time = info.get("source_timestamp") if isinstance(info, dict) else None
         self.writer.write(topic, data, log_time, publish_time=publish_time or log_time)
+
+    def _note(self, topic, stamp, data):
+        """Book a message stamped ``stamp`` [ns]; False when it is a repeat to drop (``unique``)."""
+        last = self.last_stamp.get(topic)
+        if last is None or stamp > last:
+            self.last_stamp[topic] = stamp
+            self._at_last[topic] = {bytes(data)} if self.unique else set()
+            return True
+        if self.unique and stamp == last:
+            seen = self._at_last[topic]
+            if bytes(data) in seen:
+                self.repeats += 1
+                return False
+            seen.add(bytes(data))
+        return True
 
     def write(self, topic: str, msg, log_time: int, type_name: str | None = None):
         """Write a message straight into the bag (no DDS round trip): for what this process publishes itself.

@@ -234,7 +234,8 @@ class NodeRun:
     def node_parameters(self):
         model, driver = run_parameters(*self.start_parameters(), self.extra_model, self.extra_driver)
         if self.mode == "stepping":
-            model.update(mode="stepping", step_sync=True)
+            # the model stops after its outputs at the run's last tick (nothing past the end gets recorded)
+            model.update(mode="stepping", step_sync=True, duration=float(self.duration))
             driver.update(use_sim_time=True, command_sync=True)
             # a busy machine must not break the lockstep: the nodes' wall-clock waits are long (the runner
             # itself reports a model that stops stepping, after stall_timeout)
@@ -292,7 +293,7 @@ class NodeRun:
         model_file = _params_file(run_dir / "logs" / "model_params.yaml", model_params)
         driver_file = _params_file(run_dir / "logs" / "driver_params.yaml", driver_params)
         run_info = {
-            **self.describe(), "mode": self.mode, "duration_s": self.duration, "ros_domain_id": domain,
+            **self.describe(), "mode": self.mode, "runner": "graph", "duration_s": self.duration, "ros_domain_id": domain,
             "started": time.strftime("%Y-%m-%dT%H:%M:%S"), "model_parameters": model_params,
             "driver_parameters": driver_params if self.needs_driver else None,
         }
@@ -316,9 +317,9 @@ class NodeRun:
                 topics.pop("/twm/driver_status")
             recorder = Recorder(
                 node, run_dir / "bag", topic_types=topics,
-                time_source="header" if self.mode == "stepping" else "receive",
+                time_source="header" if self.mode == "stepping" else "receive", unique=self.mode == "stepping",
                 custom_data={
-                    **{k: str(v) for k, v in self.describe().items()}, "mode": self.mode,
+                    **{k: str(v) for k, v in self.describe().items()}, "mode": self.mode, "runner": "graph",
                     "preset": str(model_params.get("preset")), "model_parameters": json.dumps(model_params),
                     "driver_parameters": json.dumps(driver_params if self.needs_driver else None),
                 },
@@ -544,6 +545,11 @@ class NodeRun:
                 last_progress = now
                 if tau >= self.duration - 1e-9:
                     self._event(tick, {"t": tau, "kind": "end", "args": {}, "text": f"end: t={tau:g} s"})
+                    last = MODEL_OUTPUTS + (DRIVER_OUTPUTS if self.needs_driver else [])
+                    # (the model has stopped after its last outputs; the driver answers them)
+                    self._wait(lambda: all(self.recorder.last_stamp.get(t, -1) >= tick for t in last),
+                               "the last outputs in the recording", [p for p in procs if p.name != "model"],
+                               timeout=60.0)
                     break
         finally:
             bar.close()

@@ -6,8 +6,9 @@ import time
 
 PLAN = """\
 twm demo:
-  1. runs the default scenario `demo` headless (stepping, deterministic): the USR60 motor model driven by the
-     Shinsei-style driver emulation - start-up sweep, speed steps, a load step, a warm-up segment;
+  1. runs the default scenario `demo` headless in the in-process engine (deterministic; --graph: the same with
+     the real nodes over ROS 2): the USR60 motor model driven by the Shinsei-style driver emulation -
+     start-up sweep, speed steps, a load step, a warm-up segment;
   2. records every topic to a rosbag2 MCAP bag under runs/demo-<timestamp>/bag/;
   3. converts the bag to a Rerun recording runs/demo-<timestamp>/run.rrd (and takes a headless screenshot
      of it, rerun.png, when the machine can render);
@@ -25,6 +26,7 @@ def register(subparsers):
     )
     parser.add_argument("--scenario", default="demo", help="scenario to run instead of `demo`")
     parser.add_argument("-o", "--output", help="run directory (default: runs/<scenario>-<timestamp>)")
+    parser.add_argument("--graph", action="store_true", help="run the real nodes over ROS 2 (headless lockstep)")
     parser.add_argument("--no-screenshot", action="store_true", help="skip the headless Rerun screenshot")
     parser.add_argument("--no-progress", action="store_true", help="no progress bars")
     parser.set_defaults(func=run)
@@ -33,8 +35,8 @@ def register(subparsers):
 
 def run(args):
     from twm_tools import scenario as scenarios
-    from twm_tools.commands.run import outputs, print_outputs
-    from twm_tools.scenario_runner import RunError, ScenarioRunner
+    from twm_tools.commands.run import make_runner, outputs, print_outputs
+    from twm_tools.scenario_runner import RunError
     from twm_tools.summary import numbers
 
     started = time.monotonic()
@@ -43,7 +45,7 @@ def run(args):
     except scenarios.ScenarioError as exc:
         sys.stderr.write(f"twm demo: {exc}\n")
         return 2
-    runner = ScenarioRunner(scenario, mode="stepping", run_dir=args.output, progress=not args.no_progress)
+    runner = make_runner(scenario, graph=args.graph, run_dir=args.output, progress=not args.no_progress)
     print(f"twm demo: {scenario.description}", flush=True)
     print(f"  running {scenario.duration:g} s of motor time headless into {runner.run_dir}", flush=True)
     try:

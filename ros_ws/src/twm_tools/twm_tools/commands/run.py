@@ -6,11 +6,13 @@ import sys
 import time
 
 RUN_HELP = """\
-Run SCENARIO (a shipped name, see --list, or a YAML file) against fresh twm_model and twm_driver nodes and
-record every twm topic to runs/<scenario>-<timestamp>/bag/. Headless stepping by default (as fast as the
-machine allows, deterministic, in a private ROS domain); --realtime runs on the wall clock in your ROS
-domain, so other tools (twm view --live, twm record) can watch it. The scenario format is described in
-twm_tools/scenario.py and the README."""
+Run SCENARIO (a shipped name, see --list, or a YAML file) and record every twm topic to
+runs/<scenario>-<timestamp>/bag/. Headless by default: the in-process engine runs the driver logic, the motor
+and the scenario in lockstep in this process (deterministic, as fast as the physics allows). --graph runs the
+same headless lockstep with fresh twm_model and twm_driver nodes over ROS 2 (in a private domain): the same
+states, bit for bit, slower. --realtime runs the nodes on the wall clock in your ROS domain, so other tools
+(twm view --live, twm record) can watch it. The scenario format is described in twm_tools/scenario.py and the
+README."""
 
 
 def register(subparsers):
@@ -23,7 +25,9 @@ def register(subparsers):
     parser.add_argument("scenario", nargs="?", help="shipped scenario name or path to a scenario YAML file")
     parser.add_argument("--list", action="store_true", help="list the shipped scenarios and exit")
     parser.add_argument("--show", action="store_true", help="print the scenario's timeline and exit")
-    parser.add_argument("--realtime", action="store_true", help="run on the wall clock (model mode realtime)")
+    how = parser.add_mutually_exclusive_group()
+    how.add_argument("--graph", action="store_true", help="headless lockstep with the real nodes over ROS 2")
+    how.add_argument("--realtime", action="store_true", help="the real nodes on the wall clock (model mode realtime)")
     parser.add_argument("-o", "--output", help="run directory (default: runs/<scenario>-<timestamp>)")
     parser.add_argument("--domain-id", type=int, help="ROS domain (default: private for stepping, yours for realtime)")
     parser.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
@@ -33,6 +37,18 @@ def register(subparsers):
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.set_defaults(func=run)
     return parser
+
+
+def make_runner(scenario, *, graph=False, realtime=False, domain_id=None, **kwargs):
+    """The runner of a scenario: the in-process engine (default), or the nodes on a graph in headless
+    lockstep (``graph``) or on the wall clock (``realtime``). ``run()`` returns a RunResult."""
+    if graph or realtime:
+        from twm_tools.scenario_runner import ScenarioRunner
+
+        return ScenarioRunner(scenario, mode="realtime" if realtime else "stepping", domain_id=domain_id, **kwargs)
+    from twm_tools.engine import Engine
+
+    return Engine(scenario, **kwargs)
 
 
 def parse_overrides(items):
@@ -119,14 +135,14 @@ def run(args):
     if args.show:
         print(scenario.summary())
         return 0
-    from twm_tools.scenario_runner import RunError, ScenarioRunner
+    from twm_tools.scenario_runner import RunError
 
-    runner = ScenarioRunner(scenario, mode="realtime" if args.realtime else "stepping", run_dir=args.output,
-                            domain_id=args.domain_id, model_params=model, driver_params=driver,
-                            progress=not args.no_progress)
+    runner = make_runner(scenario, graph=args.graph, realtime=args.realtime, run_dir=args.output,
+                         domain_id=args.domain_id, model_params=model, driver_params=driver,
+                         progress=not args.no_progress)
     started = time.monotonic()
-    print(f"Running {scenario.name} ({runner.mode}, {scenario.duration:g} s of motor time) into {runner.run_dir}",
-          flush=True)
+    how = "in-process engine" if not (args.graph or args.realtime) else f"{runner.mode} on the ROS graph"
+    print(f"Running {scenario.name} ({how}, {scenario.duration:g} s of motor time) into {runner.run_dir}", flush=True)
     try:
         result = runner.run()
     except RunError as exc:
