@@ -13,10 +13,11 @@ PYTEST_ARGS ?=
 
 .PHONY: help setup maps test lint pytest demo lock clean
 
-# Operating-point maps the tests and the demo run on: built once per checkout (minutes), cached by content
-# where both look for them, rebuilt only when a preset or the map code changes.
-MAP_CACHE := $${TWM_MAP_CACHE:-$(CURDIR)/.cache/maps}
+# Operating-point maps the tests and the demo run on: built once (minutes), cached by content in the one
+# cache the nodes, the engine and the tests read (~/.cache/twm-emu/maps, or $TWM_MAP_CACHE), rebuilt only when
+# a preset or the map code changes. The demo needs the first one only.
 MAPS ?= usr60:nom usr60:0.115
+DEMO_MAPS ?= usr60:nom
 
 help:
 	@echo "make demo    set up if needed, then the main job: run the default scenario headless, record, convert, summarise"
@@ -31,7 +32,7 @@ setup:
 	@bash scripts/setup.sh
 
 maps: setup
-	$(VENV_ENV) TWM_MAP_CACHE="$(MAP_CACHE)" $(VENV)/bin/twm maps build $(MAPS)
+	$(VENV_ENV) $(VENV)/bin/twm maps build $(MAPS)
 
 lint: setup
 	$(VENV_ENV) $(VENV)/bin/ruff check .
@@ -44,8 +45,9 @@ test: setup
 	$(MAKE) --no-print-directory maps
 	$(VENV_ENV) TWM_FORBID_SKIPS=1 $(PY) -m pytest $(PYTEST_ARGS)
 
-demo: maps
-	$(VENV_ENV) TWM_MAP_CACHE="$(MAP_CACHE)" $(VENV)/bin/twm demo
+demo: setup
+	$(VENV_ENV) $(VENV)/bin/twm maps build $(DEMO_MAPS)
+	$(VENV_ENV) $(VENV)/bin/twm demo
 
 lock:
 	bash scripts/lock.sh

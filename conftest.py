@@ -7,8 +7,8 @@ process and every process it spawns:
 * ``ROS_DOMAIN_ID``: a domain of this run alone, 1..100, chosen from the PID and held with an exclusive
   ``flock`` on ``<tmp>/twm-emu-ros-domain-<id>.lock`` for the life of the run, so concurrent runs on one
   machine never share one (set ``TWM_TEST_ROS_DOMAIN_ID`` to force a domain);
-* ``TWM_MAP_CACHE``: ``.cache/maps`` in the checkout (operating-point maps are keyed by content, so a
-  cached map is never stale), unless already set;
+* ``TWM_MAP_CACHE``: the user's map cache (``twm_model.physics.realtime.map_cache``, where ``make maps`` and
+  the nodes find them; maps are keyed by content, so a cached map is never stale), unless already set;
 * ``ROS_LOG_DIR``, ``HOME``, ``XDG_CONFIG_HOME``, ``XDG_CACHE_HOME``, ``MPLCONFIGDIR``: a per-run temporary
   directory, so ROS logs, Rerun's analytics config and matplotlib caches never touch the user's home.
 
@@ -57,6 +57,10 @@ def pytest_configure(config):
         domain_id, lock = int(forced), None
     else:
         domain_id, lock = acquire_domain(DOMAIN_MIN + os.getpid() % (DOMAIN_MAX - DOMAIN_MIN + 1))
+    # Operating-point maps are slow to build and keyed by content: the user's cache, found before HOME moves
+    from twm_model.physics.realtime.map_cache import cache_dir
+
+    os.environ.setdefault("TWM_MAP_CACHE", str(cache_dir()))
     tmp = tempfile.mkdtemp(prefix=f"twm-test-{os.getpid()}-")
     home = os.path.join(tmp, "home")
     for sub in ("ros_log", "home/.config", "home/.cache", "home/.config/matplotlib"):
@@ -73,9 +77,6 @@ def pytest_configure(config):
             "MPLBACKEND": "Agg",
         }
     )
-    # Operating-point maps are slow to build and keyed by content: keep them across runs of this checkout
-    # (a fresh clone builds each once per run).
-    os.environ.setdefault("TWM_MAP_CACHE", os.path.join(os.path.dirname(os.path.abspath(__file__)), ".cache", "maps"))
     os.environ.pop("ROS_STATIC_PEERS", None)
     os.environ.pop("ROS_LOCALHOST_ONLY", None)  # ignored by Kilted, but keep the log free of its warning
     _state.update(tmp=tmp, lock=lock, domain_id=domain_id)

@@ -65,7 +65,7 @@ def test_a_corrupt_cache_entry_is_rebuilt(tmp_path, monkeypatch):
 
 
 def test_cache_key_follows_the_preset_content_not_its_comments(tmp_path):
-    text = (resources.files("twm_model.physics") / "presets" / "usr60.yaml").read_text()
+    text = (resources.files("twm_model.physics.structure") / "presets" / "usr60.yaml").read_text()
     key, _ = opmap._preset_digest("usr60", "nom", False, TINY)
     commented = tmp_path / "commented" / "usr60.yaml"
     commented.parent.mkdir()

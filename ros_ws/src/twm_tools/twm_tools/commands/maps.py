@@ -1,13 +1,15 @@
 """``twm maps``: build (or check) the cached operating-point maps the model node runs on.
 
 The model node builds a map on first use, which takes minutes; ``twm maps build`` does it ahead of time
-(``make test`` and ``make demo`` call it). Maps live in ``$TWM_MAP_CACHE`` (default
-``$XDG_CACHE_HOME/twm-emu/maps``), keyed by the preset's content, so a changed preset gets a new map.
+(``make test`` and ``make demo`` call it). Maps live in the one cache every user of them reads
+(:mod:`twm_model.physics.realtime.map_cache`: ``$TWM_MAP_CACHE``, default ``~/.cache/twm-emu/maps``), keyed
+by the preset's content, so a changed preset gets a new map.
 """
 
 import time
 
 from twm_model.physics.realtime import opmap
+from twm_model.physics.realtime.map_cache import cache_dir
 from twm_model.physics.structure.presets import PresetError, load_preset
 
 
@@ -38,14 +40,14 @@ def _build(args):
         def progress(done, total, _start=start, _name=f"{name}:{key}"):
             print(f"  {_name}: slice {done}/{total} ({time.monotonic() - _start:.0f} s)", flush=True)
 
-        print(f"map {name}:{key} (cache {opmap.cache_dir()})", flush=True)
+        print(f"map {name}:{key} (cache {cache_dir()})", flush=True)
         opmap.load_or_build(name, key, progress=progress, workers=args.workers)
         print(f"map {name}:{key} ready in {time.monotonic() - start:.1f} s", flush=True)
     return 0
 
 
 def _list(args):
-    root = opmap.cache_dir()
+    root = cache_dir()
     files = sorted(root.glob("*.npz")) if root.is_dir() else []
     print(f"{root}: {len(files)} table(s)")
     for path in files:

@@ -30,7 +30,6 @@ import multiprocessing
 import os
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -43,6 +42,7 @@ from ..steady_state import ideal as steady_state
 from ..steady_state import ideal_solver
 from ..structure.motor import build_motor
 from ..structure.presets import load_preset, preset_mapping
+from .map_cache import cache_dir, cached
 
 #: Bump when the map's content or meaning changes, to invalidate cached maps.
 MAP_VERSION = 4
@@ -483,14 +483,6 @@ def _preset_digest(preset, rotor, ideal, spec):
     return hashlib.sha256(source + payload).hexdigest()[:20], p
 
 
-def cache_dir():
-    """Directory of cached maps: $TWM_MAP_CACHE, else $XDG_CACHE_HOME/twm-emu/maps, else ~/.cache/..."""
-    if os.environ.get("TWM_MAP_CACHE"):
-        return Path(os.environ["TWM_MAP_CACHE"])
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "twm-emu" / "maps"
-
-
 def _degenerate(motor):
     return np.full(2, motor.stator.lam.mean()), np.full(2, motor.rotor.lam.mean())
 
@@ -722,29 +714,6 @@ def build(preset, rotor=None, ideal=False, spec=MapSpec(), workers=None, progres
     return OperatingMap(key=key, preset=p.name, rotor=p.rotor.key, ideal=ideal, **contact, **linear)
 
 
-def _cached(path, make):
-    """Load the .npz at ``path`` or make (and save) it; a lock file serialises concurrent builders."""
-    import fcntl
-
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(str(path) + ".lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        if path.exists():
-            try:
-                with np.load(path, allow_pickle=False) as data:
-                    return {k: (json.loads(str(data[k])) if k == "constants" else data[k]) for k in data.files}
-            except (OSError, ValueError, KeyError):
-                path.unlink(missing_ok=True)  # corrupt cache entry: rebuild it
-        made = make()
-        arrays = {k: v for k, v in made.items() if v is not None and k != "constants"}
-        if "constants" in made:
-            arrays["constants"] = json.dumps(made["constants"])
-        tmp = Path(str(path) + ".tmp.npz")
-        np.savez_compressed(tmp, **arrays)
-        os.replace(tmp, path)
-        return made
-
-
 def load_or_build(preset, rotor=None, ideal=False, spec=MapSpec(), progress=None, workers=None):
     """The map of this preset and rotor, its tables taken from the cache (:func:`cache_dir`) or built.
 
@@ -754,9 +723,9 @@ def load_or_build(preset, rotor=None, ideal=False, spec=MapSpec(), progress=None
     key, p = _preset_digest(preset, rotor, ideal, spec)
     key_c, _ = _preset_digest(preset, rotor, None, spec)
     stem = f"{p.name}-{p.rotor.key}"
-    contact = _cached(cache_dir() / f"{stem}-contact-{key_c}.npz",
+    contact = cached(cache_dir() / f"{stem}-contact-{key_c}.npz",
                       lambda: build_contact(preset, p.rotor.key, spec, workers, progress))
-    linear = _cached(cache_dir() / f"{stem}-linear-{'ideal' if ideal else 'real'}-{key}.npz",
+    linear = cached(cache_dir() / f"{stem}-linear-{'ideal' if ideal else 'real'}-{key}.npz",
                      lambda: build_linear(preset, p.rotor.key, ideal, spec.voltage, contact["temperature"]))
     linear.setdefault("theta_sensor", None)
     linear.setdefault("c_sensor", None)

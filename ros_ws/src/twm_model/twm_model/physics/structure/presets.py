@@ -1,4 +1,4 @@
-"""Motor presets: human-editable YAML files (``physics/presets/*.yaml``), loaded and validated.
+"""Motor presets: human-editable YAML files (``physics/structure/presets/*.yaml``), loaded and validated.
 
 A preset describes one motor: its stator cross-section with piezo rings and electrode layout, a rotor
 cross-section template shared by its rotor array (one entry per lip height), the contact (preload, radii,
