@@ -1,8 +1,11 @@
-"""The emulated driver against the motor model: real twm_driver and twm_model nodes, separate processes, FastDDS.
+"""The emulated driver against the motor model, in lockstep (docs/DESIGN.md, "Time and lockstep").
 
-The model runs in stepping mode, the driver with use_sim_time and command_sync, this process is the upstream
-(tests/driver_model_graph.py): runs are deterministic and as fast as the machine allows. Every test uses the
-USR60 with the 0.115 in rotor (the rotor of the thesis's Figure 3.41), so one operating-point map serves all.
+The behaviour runs on the in-process engine (twm_tools.engine.Session: the nodes' own ROS-free cores, in the
+order the graph imposes; tests/test_engine_matches_graph.py shows it gives the graph's states bit for bit).
+What only the wire can show runs on real twm_driver and twm_model nodes over FastDDS
+(tests/driver_model_graph.py): the driver's wall-clock wait for a vanished upstream, and determinism across
+processes. Every test uses the USR60 with the 0.115 in rotor (the rotor of the thesis's Figure 3.41), so one
+operating-point map serves all.
 
 Measured values that the README quotes are printed (pytest -s) and attached as user properties.
 """
@@ -15,8 +18,9 @@ from driver_model_graph import Graph
 
 from twm_msgs.msg import DriverCommand, DriverStatus, MotorState
 from twm_msgs.srv import InjectFault
+from twm_tools.engine import Session
 
-pytestmark = [pytest.mark.ros, pytest.mark.timeout(1200)]
+pytestmark = [pytest.mark.timeout(1200)]
 
 ROTOR = "0.115"
 FIG_DURATION = 300.0  # s: the thesis opened the air valve at the five-minute mark
@@ -27,13 +31,29 @@ AH = DriverCommand.TRACK_AMPLITUDE_HOLD
 FIXED = DriverCommand.TRACK_FIXED_FREQUENCY
 
 
+def _params(model=None, driver=None):
+    return ({"rotor": ROTOR, "ambient_temperature": 22.0, "cooling": "natural", **(model or {})},
+            {"rotor": ROTOR, **(driver or {})})
+
+
+def make_session(model=None, driver=None):
+    return Session(*_params(model, driver))
+
+
 def make_graph(tmp_path, model=None, driver=None):
-    return Graph(model_params={"rotor": ROTOR, "ambient_temperature": 22.0, "cooling": "natural", **(model or {})},
-                 driver_params={"rotor": ROTOR, **(driver or {})}, log_dir=str(tmp_path))
+    model_params, driver_params = _params(model, driver)
+    return Graph(model_params=model_params, driver_params=driver_params, log_dir=str(tmp_path))
 
 
 @pytest.fixture
 def graph_factory(tmp_path):
+    """Sessions on the in-process engine: ``graph_factory(model=..., driver=...)``."""
+    return make_session
+
+
+@pytest.fixture
+def wire_factory(tmp_path):
+    """Real nodes over FastDDS, for what only the wire can show."""
     graphs = []
 
     def make(**kw):
@@ -74,28 +94,22 @@ def enable(graph, tracking=AH, speed=SPEED_INPUT, speed_mode=DriverCommand.SPEED
 
 
 @pytest.fixture(scope="module")
-def fig341_tracking(tmp_path_factory):
-    g = make_graph(tmp_path_factory.mktemp("fig341_tracking"))
-    try:
-        enable(g)
-        g.run(FIG_DURATION)
-        return g.series()
-    finally:
-        g.close()
+def fig341_tracking():
+    g = make_session()
+    enable(g)
+    g.run(FIG_DURATION)
+    return g.series()
 
 
 @pytest.fixture(scope="module")
-def fig341_fixed(tmp_path_factory, fig341_tracking):
+def fig341_fixed(fig341_tracking):
     """The same motor and speed input on the open-loop rack: fixed at the tracking run's start-up frequency."""
     start = first(fig341_tracking, lambda s: s.status.state == DriverStatus.STATE_TRACKING)
     f0 = mean(fig341_tracking, start.t + 2.0, start.t + 3.0, lambda s: s.drive.frequency)
-    g = make_graph(tmp_path_factory.mktemp("fig341_fixed"))
-    try:
-        enable(g, tracking=FIXED, fixed_frequency=f0)
-        g.run(FIG_DURATION)
-        return f0, g.series()
-    finally:
-        g.close()
+    g = make_session()
+    enable(g, tracking=FIXED, fixed_frequency=f0)
+    g.run(FIG_DURATION)
+    return f0, g.series()
 
 
 def fig341_summary(series, t_start):
@@ -319,8 +333,10 @@ def test_over_temperature_derates_then_shuts_down_and_restarts(graph_factory):
         window(series, derated.t - 0.011, derated.t)[0].state.stator_temperature, abs=0.05)
 
 
-def test_command_timeout_when_the_upstream_stops(graph_factory):
-    g = graph_factory()
+@pytest.mark.ros
+def test_command_timeout_when_the_upstream_stops(wire_factory):
+    """Only the wire: the driver gives up waiting for its upstream after a wall-clock timeout."""
+    g = wire_factory()
     enable(g)
     g.run(6.0)
     # a short wall-clock wait only from here (set between two ticks): a busy machine's slow start must not
@@ -372,9 +388,11 @@ def test_speed_loop_step_response(graph_factory, record_property):
 # -- determinism -----------------------------------------------------------------------------------------------
 
 
-def test_same_inputs_same_drive_commands(graph_factory):
+@pytest.mark.ros
+def test_same_inputs_same_drive_commands(wire_factory):
+    """Only the wire: two runs of separate processes over DDS, whatever the timing, step alike."""
     def once():
-        g = graph_factory()
+        g = wire_factory()
         enable(g)
         g.run(4.0)
         g.close()  # one graph at a time on this domain

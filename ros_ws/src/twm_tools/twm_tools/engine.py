@@ -1,13 +1,16 @@
-"""The in-process engine: a scenario's steps, the driver logic and the motor simulator in one process, in lockstep.
+"""The in-process engine: the driver logic, the motor simulator and an upstream in one process, in lockstep.
 
-What a headless ``twm run`` on the graph does with three processes and DDS (docs/DESIGN.md, "Time and
-lockstep"), done here with plain calls, tick by tick, with no middleware: at each publish period t the
-motor's outputs stamped t (:class:`twm_model.runtime.MotorRuntime`), the scenario steps due at t and the
-upstream's DriverCommand stamped t (:class:`twm_tools.scenario.Schedule`), the driver's control update on
-them (the driver node's logic), its DriveCommand stamped t into the motor, which then integrates [t, t + Δ).
-The node packages' own ROS-free cores run here, in the order the graph imposes, so the states are the same
-as on the graph bit for bit; the bag has the same topics, types and stamps (its CDR from
-:mod:`twm_tools.cdr`), and the run directory the same layout.
+What a headless run on the ROS graph does with three processes and DDS (docs/DESIGN.md, "Time and
+lockstep"), done here with plain calls, tick by tick: at each publish period t, the motor's outputs stamped
+t (:class:`twm_model.runtime.MotorRuntime`) go to the driver; the upstream makes its changes due at t and
+sends its DriverCommand stamped t; the driver's control update on them (the driver node's logic) answers
+with its DriveCommand stamped t, and the motor integrates [t, t + Δ). The node packages' own ROS-free cores
+run here in the order the graph imposes, so the states are the ones the nodes compute, bit for bit.
+
+* :class:`Plant`: the motor and its driver, one tick at a time, each tick's messages as field mappings;
+* :class:`Engine`: a :class:`~twm_tools.scenario.Scenario` on a plant, recorded into a run directory like a
+  graph run's (the bag has the same topics, types and stamps; its CDR from :mod:`twm_tools.cdr`);
+* :class:`Session`: a plant stepped by a script or a test, with the API of the graph harness.
 """
 
 from __future__ import annotations
@@ -16,6 +19,8 @@ import json
 import pathlib
 import sys
 import time
+from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import yaml
 
@@ -26,19 +31,27 @@ from twm_model import outputs
 from twm_model.runtime import PARAMETERS, check_parameters, from_parameters
 from twm_tools import cdr
 from twm_tools.bag_writer import BagWriter
-from twm_tools.scenario import FAULTS, LOAD_FIELDS, Scenario, Schedule, run_parameters, start_load
-from twm_tools.scenario_runner import (
-    EVENT_TOPIC,
-    RECORDED_TOPICS,
-    RunError,
-    RunResult,
-    _scenario_text,
-    default_run_dir,
+from twm_tools.scenario import (
+    FAULTS,
+    IDLE_COMMAND,
+    LOAD_FIELDS,
+    LOAD_PARAMS,
+    Scenario,
+    Schedule,
+    run_parameters,
+    start_load,
 )
+from twm_tools.scenario_runner import EVENT_TOPIC, RECORDED_TOPICS, RunError, RunResult, _scenario_text, default_run_dir
 
+#: Every topic an engine run records, with its type.
 TOPICS = {**RECORDED_TOPICS, "/twm/driver_command": "twm_msgs/msg/DriverCommand",
           "/twm/load_torque": "std_msgs/msg/Float64", EVENT_TOPIC: "std_msgs/msg/String"}
 DRIVER_NODE_NAME = "twm_driver"
+NO_HARMONICS = {"harmonic_orders": [], "harmonic_amplitude_a": [], "harmonic_phase_a": [], "harmonic_amplitude_b": [],
+                "harmonic_phase_b": []}
+STATUS_FLOATS = ("frequency", "amplitude_a", "amplitude_b", "phase_b", "speed_setpoint", "speed_measured",
+                 "sensor_amplitude_target", "sensor_amplitude", "sensor_phase", "resonance_estimate",
+                 "frequency_floor", "supply_voltage", "supply_current", "motor_temperature")
 
 
 def _stamp(t_ns):
@@ -61,7 +74,6 @@ class _DriverSide:
                              seed=node["noise_seed"])
         self.gate = LockstepGate(True, aux_names=("encoder", "temperature"))
         self.encoder_buffer, self.temperature_buffer = [], []
-        self.last_output = None
         self.last_diag = None
 
     def set_parameters(self, values, where):
@@ -126,8 +138,166 @@ class _DriverSide:
         return applied, status, due
 
 
+@dataclass
+class Tick:
+    """One publish period of a :class:`Plant`: its stamp, the motor's snapshot at it, and every message sent
+    at it, in order, as (topic, fields) with the fields of the message types of :data:`TOPICS`."""
+
+    t_ns: int
+    t: float  # the stamp in seconds, as the driver node reads it (sec + 1e-9 nanosec)
+    snapshot: object
+    messages: list = field(default_factory=list)
+    updates: list = field(default_factory=list)
+
+
+class Plant:
+    """The motor and its driver in this process, one tick at a time (module docstring).
+
+    ``model_params``, ``driver_params``: the nodes' start parameters (names and meanings as on the nodes; the
+    model always steps). Per tick: :meth:`outputs` (the motor's outputs at t), :meth:`feed` (the driver's
+    inputs from them), the upstream's changes (:meth:`set_load`, :meth:`set_model_parameters`, ..., each
+    raising RunError if refused, as a node's answer would), :meth:`upstream` (its DriverCommand),
+    :meth:`answer` (the driver's updates into the motor), then :meth:`advance`.
+    """
+
+    def __init__(self, model_params, driver_params):
+        model_params = {k: v for k, v in model_params.items() if k not in ("mode", "step_sync")}
+        try:
+            self.motor = from_parameters({**model_params, "mode": "stepping"})
+        except ValueError as exc:
+            raise RunError(f"model: {exc}") from None
+        self.driver = _DriverSide({k: v for k, v in driver_params.items() if k not in ("use_sim_time",
+                                                                                     "command_sync")})
+        self.parameters = {name: model_params.get(name, default) for name, (default, _) in PARAMETERS.items()}
+        self.load = start_load(model_params)
+        self.period_ns = self.motor.period_ns
+
+    # ---- one tick ---------------------------------------------------------------------------------------
+    def begin(self, t_ns):
+        """:meth:`outputs` then :meth:`feed`."""
+        tick = self.outputs(t_ns)
+        self.feed(tick)
+        return tick
+
+    def outputs(self, t_ns):
+        """A :class:`Tick` with the motor's outputs stamped ``t_ns`` (what the model node publishes)."""
+        snapshot = self.motor.sim.snapshot()
+        tick = Tick(t_ns, t_ns // 1_000_000_000 + 1e-9 * (t_ns % 1_000_000_000), snapshot)
+        header = {"stamp": _stamp(t_ns), "frame_id": ""}
+        state, feedback = outputs.motor_state(snapshot), outputs.electrical_feedback(snapshot)
+        joint, temperature = outputs.joint_state(snapshot, self.parameters["joint_name"]), outputs.temperature(snapshot)
+        state["header"] = feedback["header"] = joint["header"] = header
+        temperature["header"] = {"stamp": header["stamp"], "frame_id": outputs.TEMPERATURE_FRAME}
+        tick.messages += [("/twm/motor_state", state), ("/twm/electrical_feedback", feedback),
+                          ("/twm/joint_states", joint), ("/twm/temperature", temperature)]
+        diag = self.motor.due_diagnostic(t_ns)
+        if diag is not None:
+            self._model_diagnostic(tick, diag)
+        return tick
+
+    def feed(self, tick):
+        """The driver's inputs from the motor's outputs at the tick (feedback, temperature, encoder)."""
+        feedback, temperature = tick.messages[1][1], tick.messages[3][1]
+        tick.updates += self.driver.feedback(tick.t, {k: v for k, v in feedback.items() if k != "header"})
+        tick.updates += self.driver.temperature(tick.t, temperature["temperature"])
+        tick.updates += self.driver.encoder(tick.t, tick.snapshot.position)
+
+    def upstream(self, tick, command):
+        """The upstream's DriverCommand stamped at the tick (``command``: its fields but the header)."""
+        tick.messages.append(("/twm/driver_command", {"header": {"stamp": _stamp(tick.t_ns), "frame_id": ""},
+                                                      **command}))
+        tick.updates += self.driver.command(tick.t, command)
+
+    def finish(self, tick):
+        """:meth:`answer` then :meth:`advance`."""
+        self.answer(tick)
+        self.advance(tick)
+
+    def answer(self, tick):
+        """The driver's updates at the tick (its DriveCommand, DriverStatus, diagnostics) into the motor."""
+        header = {"stamp": _stamp(tick.t_ns), "frame_id": ""}
+        for applied, status, diagnostics in tick.updates:
+            drive = {"header": header, "enable": bool(applied.enable), "amplitude_a": float(applied.amplitude_a),
+                     "amplitude_b": float(applied.amplitude_b), "frequency": float(applied.frequency),
+                     "phase_b": float(applied.phase_b), **NO_HARMONICS}
+            tick.messages.append(("/twm/drive_command", drive))
+            tick.messages.append(("/twm/driver_status", {
+                "header": header, "state": int(status.state), "state_name": status.state_name,
+                "tracking_mode": int(status.tracking_mode), "speed_mode": int(status.speed_mode),
+                **{name: float(getattr(status, name)) for name in STATUS_FLOATS},
+                "fault_flags": int(status.fault_flags), "active_faults": list(status.active_faults)}))
+            if diagnostics:
+                self._driver_diagnostic(tick, status)
+            rejected = self.motor.command(tick.t_ns, tick.t_ns, drive["enable"], drive["amplitude_a"],
+                                          drive["amplitude_b"], drive["frequency"], drive["phase_b"])
+            if rejected:
+                self._model_diagnostic(tick, self.motor.event_diagnostic(tick.t_ns, force=True))
+
+    def advance(self, tick):
+        """The motor's period from the tick on (with the newest drive command stamped at or before it)."""
+        if self.motor.advance(tick.t_ns):
+            self._model_diagnostic(tick, self.motor.event_diagnostic(tick.t_ns, force=True))
+
+    # ---- the upstream's synchronous changes ----------------------------------------------------------------
+    def set_load(self, where="set_load", **fields):
+        """SetLoad with the fields given (constant_torque, viscous, stiffness, spring_zero, use_topic, inertia);
+        the others keep their value."""
+        self.load.update(fields)
+        r = {k: self.load[k] for k in LOAD_FIELDS}
+        try:
+            self.motor.set_load(constant=r["constant_torque"], viscous=r["viscous"], stiffness=r["stiffness"],
+                                spring_zero=r["spring_zero"], use_external=r["use_topic"], inertia=r["inertia"])
+        except ValueError as exc:
+            raise RunError(f"{where}: set_load refused: {exc}") from None
+        self.set_model_parameters({LOAD_PARAMS[k]: (bool(v) if k == "use_topic" else float(v)) for k, v in r.items()},
+                                  where)
+
+    def load_torque(self, value):
+        self.motor.load_torque(float(value))
+
+    def set_model_parameters(self, values, where="model parameters"):
+        unknown = [k for k in values if k not in self.parameters]
+        reason = f"parameter {unknown[0]} is not declared" if unknown else check_parameters(values)
+        if reason:
+            raise RunError(f"{where}: rejected: {reason}")
+        self.motor.set_parameters(values, self.parameters)
+        self.parameters.update(values)
+
+    def set_driver_parameters(self, values, where="driver parameters"):
+        self.driver.set_parameters(values, where)
+
+    def inject(self, kind, active, magnitude=0.0, where="inject_fault"):
+        ok, message = self.driver.driver.inject(int(kind), bool(active), float(magnitude))
+        if not ok:
+            raise RunError(f"{where}: inject_fault refused: {message}")
+
+    def reset(self, keep_position=False):
+        self.motor.reset(keep_position=keep_position)
+
+    # ---- diagnostics ------------------------------------------------------------------------------------
+    def _model_diagnostic(self, tick, diag):
+        values = outputs.diagnostic_status(diag)
+        values["values"] = [{"key": k, "value": v} for k, v in values["values"]]
+        tick.messages.append(("/diagnostics", {"header": {"stamp": _stamp(tick.t_ns), "frame_id": ""},
+                                               "status": [values]}))
+
+    def _driver_diagnostic(self, tick, status):
+        values = {
+            "state": status.state_name, "frequency": status.frequency, "amplitude_a": status.amplitude_a,
+            "amplitude_b": status.amplitude_b, "phase_b": status.phase_b, "frequency_floor": status.frequency_floor,
+            "resonance_estimate": status.resonance_estimate, "sensor_amplitude": status.sensor_amplitude,
+            "sensor_amplitude_target": status.sensor_amplitude_target, "supply_voltage": status.supply_voltage,
+            "supply_current": status.supply_current, "motor_temperature": status.motor_temperature,
+            "active_faults": ",".join(status.active_faults), **status.values,
+        }
+        tick.messages.append(("/diagnostics", {"header": {"stamp": _stamp(tick.t_ns), "frame_id": ""}, "status": [{
+            "level": bytes([status.level]), "name": f"{DRIVER_NODE_NAME}: driver", "message": status.message,
+            "hardware_id": f"{self.driver.config.preset}-driver-emu",
+            "values": [{"key": k, "value": _value_text(v)} for k, v in values.items()]}]}))
+
+
 class Engine:
-    """Runs a :class:`~twm_tools.scenario.Scenario` in this process and records it (module docstring).
+    """Runs a :class:`~twm_tools.scenario.Scenario` on a :class:`Plant` and records it (module docstring).
 
     Parameters
     ----------
@@ -151,22 +321,16 @@ class Engine:
         self.progress = progress
         self.timings = {"driver": 0.0, "physics": 0.0, "recording": 0.0}
 
-    # ---- the run ----------------------------------------------------------------------------------------
     def run(self) -> RunResult:
         wall_start = time.monotonic()
         if self.run_dir.exists() and any(self.run_dir.iterdir()):
             raise RunError(f"run directory {self.run_dir} exists and is not empty")
         (self.run_dir / "logs").mkdir(parents=True, exist_ok=True)
         (self.run_dir / "scenario.yaml").write_text(_scenario_text(self.scenario))
-        model_params = {k: v for k, v in self.model_params.items() if k not in ("mode", "step_sync")}
         try:
-            self.motor = from_parameters({**model_params, "mode": "stepping"})
-        except ValueError as exc:
-            raise RunError(f"{self.scenario.source}: model: {exc}") from None
-        self.driver = _DriverSide({k: v for k, v in self.driver_params.items() if k not in ("use_sim_time",
-                                                                                          "command_sync")})
-        self.parameters = {name: self.model_params.get(name, default) for name, (default, _) in PARAMETERS.items()}
-        self.load = start_load(self.model_params)
+            self.plant = Plant(self.model_params, self.driver_params)
+        except RunError as exc:
+            raise RunError(f"{self.scenario.source}: {exc}") from None
         info = {"scenario": self.scenario.name, "source": self.scenario.source, "mode": self.mode, "runner": "engine",
                 "duration_s": self.scenario.duration, "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
                 "model_parameters": self.model_params, "driver_parameters": self.driver_params}
@@ -189,153 +353,67 @@ class Engine:
                     finished=time.strftime("%Y-%m-%dT%H:%M:%S"))
         (self.run_dir / "run.yaml").write_text(yaml.safe_dump(info, sort_keys=False))
         return RunResult(self.run_dir, self.run_dir / "bag", self.scenario.name, self.mode,
-                         ticks and (ticks - 1) * self.motor.period_ns * 1e-9, wall, ticks, self.bag.message_count, -1)
+                         ticks and (ticks - 1) * self.plant.period_ns * 1e-9, wall, ticks, self.bag.message_count, -1)
 
     def _loop(self):
-        motor, driver, schedule = self.motor, self.driver, self.schedule
-        period_ns = motor.period_ns
-        n = int(round(self.scenario.duration * 1e9 / period_ns))
+        plant, schedule = self.plant, self.schedule
+        n = int(round(self.scenario.duration * 1e9 / plant.period_ns))
         clock = time.thread_time  # CPU time of this thread: the split stays meaningful on a busy machine
         bar = self._bar()
         try:
             for k in range(n + 1):
-                t_ns = k * period_ns
-                t = t_ns // 1_000_000_000 + 1e-9 * (t_ns % 1_000_000_000)  # the driver node's stamp_seconds
-                tau = t_ns / 1e9
+                t_ns = k * plant.period_ns
                 c0 = clock()
-                snapshot = motor.sim.snapshot()
+                tick = plant.outputs(t_ns)
                 c1 = clock()
-                header = {"stamp": _stamp(t_ns), "frame_id": ""}
-                terminals = outputs.electrical_feedback(snapshot)
-                temperature = outputs.temperature(snapshot)
-                self._write("/twm/motor_state", t_ns, {"header": header, **outputs.motor_state(snapshot)})
-                self._write("/twm/electrical_feedback", t_ns, {"header": header, **terminals})
-                self._write("/twm/joint_states", t_ns,
-                            {"header": header, **outputs.joint_state(snapshot, self.parameters["joint_name"])})
-                self._write("/twm/temperature", t_ns, {"header": {"stamp": header["stamp"], "frame_id":
-                                                                  outputs.TEMPERATURE_FRAME}, **temperature})
-                diag = motor.due_diagnostic(t_ns)
-                if diag is not None:
-                    self._model_diagnostic(t_ns, diag)
-                c2 = clock()
-                updates = driver.feedback(t, terminals)
-                updates += driver.temperature(t, temperature["temperature"])
-                updates += driver.encoder(t, snapshot.position)
-                c3 = clock()
-                for e in (schedule.first() if k == 0 else schedule.due(tau)):
-                    self._apply(e, t_ns, f"scenario step {e.step} at {e.t:g} s")
+                plant.feed(tick)
+                for e in (schedule.first() if k == 0 else schedule.due(t_ns / 1e9)):
+                    self._apply(tick, e, f"scenario step {e.step} at {e.t:g} s")
                 if k == 0:  # after the changes of t = 0, as on the graph
-                    self._event(0, {"t": 0.0, "kind": "start", "args": {"mode": self.mode},
-                                    "text": f"start: {self.scenario.name}"})
-                command = dict(schedule.command)
-                self._write("/twm/driver_command", t_ns, {"header": header, **command})
+                    self._event(tick, {"t": 0.0, "kind": "start", "args": {"mode": self.mode},
+                                       "text": f"start: {self.scenario.name}"})
+                plant.upstream(tick, dict(schedule.command))
+                plant.answer(tick)
+                c2 = clock()
+                if k < n:
+                    plant.advance(tick)
+                c3 = clock()
+                for topic, values in tick.messages:
+                    self.bag.write(topic, self.encoders[topic](values), t_ns)
                 c4 = clock()
-                updates += driver.command(t, command)
-                c5 = clock()
-                for applied, status, diag_due in updates:
-                    self._driver_outputs(t_ns, header, applied, status, diag_due)
-                c6 = clock()
-                self.timings["physics"] += c1 - c0
-                self.timings["recording"] += (c2 - c1) + (c4 - c3) + (c6 - c5)
-                self.timings["driver"] += (c3 - c2) + (c5 - c4)
-                if k == n:
-                    break
-                c7 = clock()
-                if motor.advance(t_ns):
-                    self._model_diagnostic(t_ns, motor.event_diagnostic(t_ns, force=True))
-                self.timings["physics"] += clock() - c7
+                self.timings["physics"] += c1 - c0 + c3 - c2
+                self.timings["driver"] += c2 - c1
+                self.timings["recording"] += c4 - c3
                 if k % 100 == 0:
-                    bar.n = round(tau, 2)
+                    bar.n = round(t_ns / 1e9, 2)
                     bar.refresh()
-            self._event(n * period_ns, {"t": n * period_ns / 1e9, "kind": "end", "args": {},
-                                        "text": f"end: t={n * period_ns / 1e9:g} s"})
+            end = n * plant.period_ns
+            self.bag.write(EVENT_TOPIC, self.encoders[EVENT_TOPIC]({"data": json.dumps(
+                {"t": end / 1e9, "kind": "end", "args": {}, "text": f"end: t={end / 1e9:g} s"})}), end)
         finally:
             bar.n = round(self.scenario.duration, 2)
             bar.close()
         return n + 1
 
-    # ---- what the upstream does -----------------------------------------------------------------------------
-    def _apply(self, e, t_ns, where):
-        kind, args, motor = e.kind, e.args, self.motor
+    def _apply(self, tick, e, where):
+        kind, args, plant = e.kind, e.args, self.plant
         if kind == "load":
-            self.load.update(args)
-            request = {k: self.load[k] for k in LOAD_FIELDS}
-            try:
-                motor.set_load(constant=request["constant_torque"], viscous=request["viscous"],
-                               stiffness=request["stiffness"], spring_zero=request["spring_zero"],
-                               use_external=request["use_topic"], inertia=request["inertia"])
-            except ValueError as exc:
-                raise RunError(f"{where}: set_load refused: {exc}") from None
-            self._set_model({"load_constant_torque": float(request["constant_torque"]),
-                             "load_viscous": float(request["viscous"]), "load_stiffness": float(request["stiffness"]),
-                             "load_spring_zero": float(request["spring_zero"]),
-                             "load_use_topic": bool(request["use_topic"]), "load_inertia": float(request["inertia"])},
-                            where)
+            plant.set_load(where, **args)
         elif kind == "load_torque":
-            motor.load_torque(float(args["value"]))
-            self._write("/twm/load_torque", t_ns, {"data": float(args["value"])})
+            plant.load_torque(args["value"])
+            tick.messages.append(("/twm/load_torque", {"data": float(args["value"])}))
         elif kind == "model_params":
-            self._set_model(args, where)
+            plant.set_model_parameters(args, where)
         elif kind == "driver_params":
-            self.driver.set_parameters(args, where)
+            plant.set_driver_parameters(args, where)
         elif kind == "fault":
-            ok, message = self.driver.driver.inject(FAULTS[args["name"]], args["active"], float(args["magnitude"]))
-            if not ok:
-                raise RunError(f"{where}: inject_fault refused: {message}")
+            plant.inject(FAULTS[args["name"]], args["active"], args["magnitude"], where)
         elif kind == "reset":
-            motor.reset(keep_position=args["keep_position"])
-        self._event(t_ns, {"t": e.t, "kind": kind, "args": args, "text": e.describe()})
+            plant.reset(keep_position=args["keep_position"])
+        self._event(tick, {"t": e.t, "kind": kind, "args": args, "text": e.describe()})
 
-    def _set_model(self, values, where):
-        unknown = [k for k in values if k not in self.parameters]
-        reason = f"parameter {unknown[0]} is not declared" if unknown else check_parameters(values)
-        if reason:
-            raise RunError(f"{where}: rejected: {reason}")
-        self.motor.set_parameters(values, self.parameters)
-        self.parameters.update(values)
-
-    # ---- recording --------------------------------------------------------------------------------------
-    def _write(self, topic, t_ns, values):
-        self.bag.write(topic, self.encoders[topic](values), t_ns)
-
-    def _event(self, t_ns, record):
-        self._write(EVENT_TOPIC, t_ns, {"data": json.dumps(record)})
-
-    def _model_diagnostic(self, t_ns, diag):
-        values = outputs.diagnostic_status(diag)
-        values["values"] = [{"key": k, "value": v} for k, v in values["values"]]
-        self._write("/diagnostics", t_ns, {"header": {"stamp": _stamp(t_ns), "frame_id": ""}, "status": [values]})
-
-    def _driver_outputs(self, t_ns, header, applied, status, diag_due):
-        self._write("/twm/drive_command", t_ns, {
-            "header": header, "enable": bool(applied.enable), "amplitude_a": float(applied.amplitude_a),
-            "amplitude_b": float(applied.amplitude_b), "frequency": float(applied.frequency),
-            "phase_b": float(applied.phase_b), "harmonic_orders": [], "harmonic_amplitude_a": [],
-            "harmonic_phase_a": [], "harmonic_amplitude_b": [], "harmonic_phase_b": []})
-        self._write("/twm/driver_status", t_ns, {
-            "header": header, "state": int(status.state), "state_name": status.state_name,
-            "tracking_mode": int(status.tracking_mode), "speed_mode": int(status.speed_mode),
-            **{name: float(getattr(status, name)) for name in (
-                "frequency", "amplitude_a", "amplitude_b", "phase_b", "speed_setpoint", "speed_measured",
-                "sensor_amplitude_target", "sensor_amplitude", "sensor_phase", "resonance_estimate",
-                "frequency_floor", "supply_voltage", "supply_current", "motor_temperature")},
-            "fault_flags": int(status.fault_flags), "active_faults": list(status.active_faults)})
-        enabled = applied.enable
-        self.motor.command(t_ns, t_ns, enabled, float(applied.amplitude_a), float(applied.amplitude_b),
-                           float(applied.frequency), float(applied.phase_b))
-        if diag_due:
-            values = {
-                "state": status.state_name, "frequency": status.frequency, "amplitude_a": status.amplitude_a,
-                "amplitude_b": status.amplitude_b, "phase_b": status.phase_b, "frequency_floor": status.frequency_floor,
-                "resonance_estimate": status.resonance_estimate, "sensor_amplitude": status.sensor_amplitude,
-                "sensor_amplitude_target": status.sensor_amplitude_target, "supply_voltage": status.supply_voltage,
-                "supply_current": status.supply_current, "motor_temperature": status.motor_temperature,
-                "active_faults": ",".join(status.active_faults), **status.values,
-            }
-            self._write("/diagnostics", t_ns, {"header": header, "status": [{
-                "level": bytes([status.level]), "name": f"{DRIVER_NODE_NAME}: driver", "message": status.message,
-                "hardware_id": f"{self.driver.config.preset}-driver-emu",
-                "values": [{"key": k, "value": _value_text(v)} for k, v in values.items()]}]})
+    def _event(self, tick, record):
+        tick.messages.append((EVENT_TOPIC, {"data": json.dumps(record)}))
 
     def _bar(self):
         from tqdm import tqdm
@@ -345,6 +423,93 @@ class Engine:
                     bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s motor time [{elapsed}<{remaining}]")
 
 
+@dataclass
+class Sample:
+    """What was sent at one tick t [s]: the messages as namespaces with their fields (``state``: MotorState,
+    ``feedback``: ElectricalFeedback, ``status``: DriverStatus, ``drive``: DriveCommand)."""
+
+    t: float
+    state: SimpleNamespace = None
+    feedback: SimpleNamespace = None
+    status: SimpleNamespace = None
+    drive: SimpleNamespace = None
+
+
+SAMPLE_FIELDS = {"/twm/motor_state": "state", "/twm/electrical_feedback": "feedback", "/twm/driver_status": "status",
+                 "/twm/drive_command": "drive"}
+
+
+class Session:
+    """A :class:`Plant` stepped by a script or a test: the upstream here is the caller.
+
+    The API is that of the graph harness (``tests/driver_model_graph.py``): :meth:`set_command` sets fields of
+    the DriverCommand sent every tick, :meth:`run` steps to a time with actions due on the way, the
+    synchronous changes are methods, and :meth:`series` returns what was sent, tick by tick.
+    """
+
+    def __init__(self, model_params=None, driver_params=None):
+        model, driver = run_parameters(model_params or {}, driver_params or {})
+        self.plant = Plant(model, driver)
+        self.command = SimpleNamespace(**IDLE_COMMAND)
+        self.samples = {}  # stamp ns -> Sample
+        self.next_ns = 0
+        self.diagnostics = []  # (t [s], DiagnosticStatus fields)
+
+    def set_command(self, **fields):
+        for k, v in fields.items():
+            setattr(self.command, k, v)
+
+    def run(self, until, actions=()):
+        """Step to simulated time ``until`` [s]; ``actions``: [(t, callable(session))], each made at the first
+        tick at or after t, before that tick's command."""
+        actions = sorted(actions, key=lambda a: a[0])
+        plant = self.plant
+        while True:
+            t_ns = self.next_ns
+            tick = plant.begin(t_ns)
+            while actions and actions[0][0] <= t_ns * 1e-9 + 1e-9:
+                actions.pop(0)[1](self)
+            plant.upstream(tick, dict(vars(self.command)))
+            last = t_ns * 1e-9 >= until - 1e-9
+            plant.finish(tick)  # the graph's model has integrated past ``until`` too when run() returns
+            self._keep(tick)
+            self.next_ns = t_ns + plant.period_ns
+            if last:
+                break
+
+    def _keep(self, tick):
+        s = self.samples.setdefault(tick.t_ns, Sample(tick.t_ns * 1e-9))
+        for topic, values in tick.messages:
+            if topic in SAMPLE_FIELDS:
+                setattr(s, SAMPLE_FIELDS[topic], SimpleNamespace(**values))
+            elif topic == "/diagnostics":
+                self.diagnostics += [(tick.t_ns * 1e-9, status) for status in values["status"]]
+
+    def series(self, t0=-float("inf"), t1=float("inf")):
+        """Samples with motor state, feedback and driver status, in time order, t0 <= t <= t1."""
+        return [s for _, s in sorted(self.samples.items())
+                if t0 - 1e-9 <= s.t <= t1 + 1e-9 and s.state is not None and s.status is not None
+                and s.feedback is not None]
+
+    # synchronous changes, as the graph harness's (each fails loudly if refused)
+    def inject_fault(self, fault, active=True, magnitude=0.0):
+        self.plant.inject(fault, active, magnitude)
+
+    def set_model_parameters(self, **params):
+        self.plant.set_model_parameters(params)
+
+    def set_driver_parameters(self, **params):
+        self.plant.set_driver_parameters(params)
+
+    def set_load(self, **fields):
+        self.plant.set_load(**fields)
+
+    def reset(self, keep_position=False):
+        self.plant.reset(keep_position)
+
+    def close(self):
+        pass
+
+
 def run(scenario: Scenario, **kwargs) -> RunResult:
     return Engine(scenario, **kwargs).run()
-
