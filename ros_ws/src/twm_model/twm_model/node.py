@@ -106,6 +106,7 @@ class MotorModelNode(Node):
         self.create_service(SetLoad, "set_load", self._on_set_load)
         self.add_on_set_parameters_callback(self._on_parameters)
 
+        self._last_diagnostic = None  # (stamp ns, DiagnosticArray) last published
         self._lock = threading.RLock()
         self._sync = threading.Condition(self._lock)
         self.sim_ns = 0  # stepping: the time reached
@@ -308,6 +309,8 @@ class MotorModelNode(Node):
                 pub.publish(_fill(msg, fields(snapshot)))
         if periodic and (diag := self.runtime.due_diagnostic(ns)) is not None:
             self._send_diagnostic(ns, diag)
+        elif not periodic and self._last_diagnostic is not None and self._last_diagnostic[0] == ns:
+            self.pub_diag.publish(self._last_diagnostic[1])  # a repeat of step ns: its diagnostics too
 
     def _publish_diagnostic(self, ns, force=False):
         self._send_diagnostic(ns, self.runtime.event_diagnostic(ns, force=force))
@@ -320,6 +323,7 @@ class MotorModelNode(Node):
         arr = DiagnosticArray(status=[status])
         arr.header.stamp = Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
         self.pub_diag.publish(arr)
+        self._last_diagnostic = (ns, arr)
 
 
 def main(argv=None):

@@ -359,10 +359,11 @@ class NodeRun:
             procs.append(NodeProcess("model", [model_exe, "--ros-args", "-r", f"__ns:={NAMESPACE}",
                                                "--params-file", str(model_file)], env, run_dir / "logs" / "model.log"))
             if self.mode == "stepping":
-                # the model holds t = 0 until its command stamped 0 (publishing its outputs again every 0.5 s),
-                # the driver until ours: what is due at 0 goes out once the recording has the model's t = 0
-                # outputs (and, without a driver, the model listens to our commands)
-                self._wait(lambda: self._recorded(MODEL_OUTPUTS) and (
+                # the model holds t = 0 until its command stamped 0 (publishing its outputs and diagnostics
+                # again every 0.5 s), the driver until ours: what is due at 0 goes out once the recording has
+                # the model's t = 0 outputs (before the command, only the model publishes diagnostics), and,
+                # without a driver, the model listens to our commands
+                self._wait(lambda: self._recorded(MODEL_OUTPUTS + ["/diagnostics"]) and (
                     self.needs_driver or self.pub_command.get_subscription_count() > 0),
                     "the model's first outputs in the recording", procs)
                 self.prime(0)
