@@ -108,6 +108,37 @@ class Run(Enum):
     RECOVER = "recover"
 
 
+class _Step:
+    """What one control step has found so far, handed from phase to phase of :meth:`Driver.update`.
+
+    measure: ``t`` stamp [s], ``dt`` time since the last step [s], ``notes`` (status notes, in order), ``m``
+    the :class:`~.faults.Measurement`, ``prev`` the Applied that produced this feedback, ``raw_ok`` (the sensor
+    reading is usable), ``a_f``/``ph_f`` filtered sensor amplitude [V] and phase [rad], ``sigma`` sensor noise
+    std [V], ``gain_factor`` of the tracking loops, ``v_prev``/``v_mean`` output amplitude before / after a lost
+    phase [V], ``checking`` (the output is high enough for the sensor, phase and pull-out checks),
+    ``gain``/``raw_gain`` filtered / unfiltered sensor-to-drive gain, ``v_bus`` [V], ``i_supply`` [A], ``speed``
+    encoder speed [rad/s] (NaN without encoder), ``temperature`` [degC], ``derate`` factor, ``shutdown``
+    (over-temperature), ``floor`` frequency floor [Hz];
+    protect: ``open_cond`` (implausibly low sensor reading), ``i_max`` largest phase current [A], ``warn``
+    (warning fault bits);
+    state: ``tracking``/``speed_mode`` in effect, ``direction`` (+1/-1), ``setpoint`` [rad/s], ``display``
+    (State to report, None: from the run state), ``running``, and the defaults of the targets below;
+    targets: ``a_target`` sensor amplitude [V], ``phase_target``/``phase_shift`` [rad], ``v_work`` drive voltage
+    [V], ``phase_mag`` |phase_b| [rad], ``speed_dir`` speed in the commanded direction and ``error`` of the
+    speed loop [rad/s];
+    output: ``warn_sat`` (saturated), ``amp_a``/``amp_b`` applied amplitudes [V].
+    """
+
+    __slots__ = (
+        "t", "dt", "notes", "m", "prev", "raw_ok", "a_f", "ph_f", "sigma", "gain_factor", "v_prev", "v_mean",
+        "checking", "gain", "raw_gain", "v_bus", "i_supply", "speed", "temperature", "derate", "shutdown", "floor",
+        "open_cond", "i_max", "warn",
+        "tracking", "speed_mode", "direction", "setpoint", "display", "running",
+        "a_target", "phase_target", "phase_shift", "v_work", "phase_mag", "speed_dir", "error",
+        "warn_sat", "amp_a", "amp_b",
+    )  # fmt: skip
+
+
 def interp(x, xs, ys):
     """Piecewise-linear interpolation, clamped at the ends."""
     if x <= xs[0]:
@@ -301,19 +332,33 @@ class Driver:
     # -- the control step -----------------------------------------------------------------------------------
 
     def update(self, fb):
-        """One control step on an ElectricalFeedback sample; returns (Applied, Status)."""
-        cfg = self.cfg
-        p, o, fc, tc, sl = cfg.protection, cfg.output, cfg.frequency, cfg.tracking, cfg.speed_loop
-        t = float(fb.t)
-        dt = 0.0 if not math.isfinite(self.t) else min(max(t - self.t, 0.0), 0.25)
-        self.t = t if not math.isfinite(self.t) else max(t, self.t)
-        notes = []
-        self.jump = False
-        m = self.faults.measure(fb)
-        prev = self.applied
+        """One control step on an ElectricalFeedback sample; returns (Applied, Status).
 
-        # -- measurements -----------------------------------------------------------------------------------
-        raw_ok = m.sensor_available and math.isfinite(m.sensor_amplitude) and math.isfinite(m.sensor_phase)
+        The step runs in phases, each reading what the earlier ones left in a :class:`_Step`: measure,
+        protect, state, targets, output, status.
+        """
+        s = _Step()
+        self._measure(s, fb)
+        self._protect(s)
+        self._state(s)
+        self._targets(s)
+        self._output(s)
+        return self.applied, self._status(s)
+
+    def _measure(self, s, fb):
+        """Time step, sensor filter and noise estimate, gains, bus voltage, encoder speed, temperature, floor."""
+        cfg = self.cfg
+        p, o, tc = cfg.protection, cfg.output, cfg.tracking
+        t = float(fb.t)
+        s.t = t
+        s.dt = dt = 0.0 if not math.isfinite(self.t) else min(max(t - self.t, 0.0), 0.25)
+        self.t = t if not math.isfinite(self.t) else max(t, self.t)
+        s.notes = []
+        self.jump = False
+        s.m = m = self.faults.measure(fb)
+        s.prev = prev = self.applied
+
+        s.raw_ok = raw_ok = m.sensor_available and math.isfinite(m.sensor_amplitude) and math.isfinite(m.sensor_phase)
         a_f_prev = self.sensor.amplitude
         if raw_ok:
             # sensor noise from first differences while tracking (the output is steady then); the clip keeps
@@ -326,28 +371,34 @@ class Driver:
             self.prev_raw = m.sensor_amplitude
         self.sensor.tau = tc.noisy_filter_s if self.noisy else tc.sensor_filter_s
         self.sensor.update(m.sensor_amplitude, m.sensor_phase, dt)
-        a_f, ph_f = self.sensor.amplitude, self.sensor.phase
-        sigma = math.sqrt(self.noise_var.value) if math.isfinite(self.noise_var.value) else 0.0
+        s.a_f = a_f = self.sensor.amplitude
+        s.ph_f = self.sensor.phase
+        s.sigma = sigma = math.sqrt(self.noise_var.value) if math.isfinite(self.noise_var.value) else 0.0
         if math.isfinite(a_f) and a_f > 1.0:
             if self.db_noise.update(sigma > p.noise_warn_fraction * a_f, dt):
                 self.noisy = True
             elif sigma < 0.5 * p.noise_warn_fraction * a_f:
                 self.noisy = False
-        gain_factor = tc.noisy_gain_factor if self.noisy else 1.0
+        s.gain_factor = tc.noisy_gain_factor if self.noisy else 1.0
 
-        v_prev = self.stage.amplitude  # what produced this feedback (before a lost phase is zeroed)
-        v_mean = 0.5 * (prev.amplitude_a + prev.amplitude_b) if prev.enable else 0.0
-        checking = prev.enable and v_prev >= p.min_check_voltage_fraction * o.voltage_peak
-        gain = a_f / v_mean if (checking and v_mean > 0.0 and math.isfinite(a_f)) else NAN
+        s.v_prev = v_prev = self.stage.amplitude  # what produced this feedback (before a lost phase is zeroed)
+        s.v_mean = v_mean = 0.5 * (prev.amplitude_a + prev.amplitude_b) if prev.enable else 0.0
+        s.checking = checking = prev.enable and v_prev >= p.min_check_voltage_fraction * o.voltage_peak
+        s.gain = a_f / v_mean if (checking and v_mean > 0.0 and math.isfinite(a_f)) else NAN
         # unfiltered gain for the pull-out watch: a collapse must be seen at once, noise cannot fake a halving
-        raw_gain = m.sensor_amplitude / v_mean if (checking and v_mean > 0.0 and raw_ok) else NAN
-        v_bus, i_supply = bus_voltage(cfg, self.faults.supply_sag, m.input_power, m.current_a, m.current_b)
-        speed = self.encoder.speed if self.encoder_enabled else NAN
-        temperature = self.temperature
-        derate, shutdown = self.thermal.update(temperature)
-        floor = self.resonance.floor(temperature, cfg.lowest_stable_hz)
+        s.raw_gain = m.sensor_amplitude / v_mean if (checking and v_mean > 0.0 and raw_ok) else NAN
+        s.v_bus, s.i_supply = bus_voltage(cfg, self.faults.supply_sag, m.input_power, m.current_a, m.current_b)
+        s.speed = self.encoder.speed if self.encoder_enabled else NAN
+        s.temperature = temperature = self.temperature
+        s.derate, s.shutdown = self.thermal.update(temperature)
+        s.floor = self.resonance.floor(temperature, cfg.lowest_stable_hz)
 
-        # -- enable edge resets latched faults (detected again if the cause persists) -------------------------
+    def _protect(self, s):
+        """Latch reset on an enable edge, fault detection, warnings."""
+        cfg = self.cfg
+        p, o = cfg.protection, cfg.output
+        m, dt, checking, v_prev, v_mean, v_bus = s.m, s.dt, s.checking, s.v_prev, s.v_mean, s.v_bus
+        # an enable edge resets latched faults (detected again if the cause persists)
         if self.enable_edge:
             self.latched = Fault.NONE
             self.db_sensor.reset()
@@ -356,11 +407,11 @@ class Driver:
             self.pullout_times = []
             self.enable_edge = False
 
-        # -- fault detection ------------------------------------------------------------------------------------
         warn = Fault.NONE
-        open_cond = False
+        s.open_cond = open_cond = False
         if cfg.sensor_electrode:
-            open_cond = checking and (not raw_ok or m.sensor_amplitude < p.sensor_open_ratio * max(v_mean, 1e-9))
+            s.open_cond = open_cond = checking and (
+                not s.raw_ok or m.sensor_amplitude < p.sensor_open_ratio * max(v_mean, 1e-9))
             if self.db_sensor.update(open_cond, dt):
                 self.latched |= Fault.SENSOR_DISCONNECTED
             if self.noisy:
@@ -373,53 +424,56 @@ class Driver:
             phase_cond = False
         if self.db_phase.update(phase_cond, dt):
             self.latched |= Fault.PHASE_LOST
-        i_max = max(m.current_a, m.current_b)
-        if self.faults.amplifier_tripped or (prev.enable and i_max > o.current_trip_a):
+        s.i_max = i_max = max(m.current_a, m.current_b)
+        if self.faults.amplifier_tripped or (s.prev.enable and i_max > o.current_trip_a):
             self.latched |= Fault.AMPLIFIER
-        s = cfg.supply
-        if v_bus < s.undervoltage_trip_fraction * s.voltage_v:
+        sup = cfg.supply
+        if v_bus < sup.undervoltage_trip_fraction * sup.voltage_v:
             self.uv_lockout = True
-        elif self.uv_lockout and v_bus > s.undervoltage_release_fraction * s.voltage_v:
+        elif self.uv_lockout and v_bus > sup.undervoltage_release_fraction * sup.voltage_v:
             self.uv_lockout = False
-        if v_bus < s.undervoltage_warn_fraction * s.voltage_v or self.uv_lockout:
+        if v_bus < sup.undervoltage_warn_fraction * sup.voltage_v or self.uv_lockout:
             warn |= Fault.SUPPLY_SAG
-        if derate < 1.0 or shutdown:
+        if s.derate < 1.0 or s.shutdown:
             warn |= Fault.OVER_TEMPERATURE
+        s.warn = warn
         if self.uv_lockout:
-            notes.append(f"supply undervoltage lockout: bus {v_bus:.1f} V")
-        if shutdown:
-            notes.append(f"over-temperature shutdown at {temperature:.1f} degC")
+            s.notes.append(f"supply undervoltage lockout: bus {v_bus:.1f} V")
+        if s.shutdown:
+            s.notes.append(f"over-temperature shutdown at {s.temperature:.1f} degC")
 
-        # -- state machine ----------------------------------------------------------------------------------
+    def _state(self, s):
+        """The state machine: off, idle, (re)start a sweep or a reversal; the effective modes and setpoint."""
+        tc, notes = self.cfg.tracking, s.notes
         cmd = self.cmd
-        timed_out = (cmd is not None and self.command_timeout > 0.0 and t - cmd.t > self.command_timeout)
-        stopping = bool(self.latched & STOPPING) or shutdown or self.uv_lockout
-        tracking, speed_mode = (self._effective_modes(notes) if cmd is not None
-                                else (TrackingMode.AMPLITUDE_HOLD, SpeedMode.OPEN_LOOP))
-        direction = -1 if cmd is not None and cmd.direction < 0 else 1
-        setpoint = max(0.0, cmd.speed_setpoint) if cmd is not None and math.isfinite(cmd.speed_setpoint) else 0.0
-        a_rated = interp(tc.rated_speed_rad_s, tc.calibration_speed_rad_s, tc.calibration_sensor_v)
-        a_target = NAN
-        phase_target = NAN
-        v_work = o.voltage_peak
-        phase_mag = math.pi / 2
-        display = None
+        timed_out = (cmd is not None and self.command_timeout > 0.0 and s.t - cmd.t > self.command_timeout)
+        stopping = bool(self.latched & STOPPING) or s.shutdown or self.uv_lockout
+        s.tracking, s.speed_mode = tracking, speed_mode = (
+            self._effective_modes(notes) if cmd is not None else (TrackingMode.AMPLITUDE_HOLD, SpeedMode.OPEN_LOOP))
+        s.direction = direction = -1 if cmd is not None and cmd.direction < 0 else 1
+        s.setpoint = setpoint = (
+            max(0.0, cmd.speed_setpoint) if cmd is not None and math.isfinite(cmd.speed_setpoint) else 0.0)
+        s.a_target = NAN
+        s.phase_target = NAN
+        s.v_work = self.cfg.output.voltage_peak
+        s.phase_mag = math.pi / 2
+        s.display = None
 
         if stopping or cmd is None or not cmd.enable or timed_out:
             self._stop()
             if stopping:
-                display = State.FAULT
+                s.display = State.FAULT
             elif timed_out:
-                display = State.TIMEOUT
-                notes.append(f"no DriverCommand for {t - cmd.t:.2f} s (command_timeout {self.command_timeout:g} s)")
+                s.display = State.TIMEOUT
+                notes.append(f"no DriverCommand for {s.t - cmd.t:.2f} s (command_timeout {self.command_timeout:g} s)")
             else:
-                display = State.DISABLED
+                s.display = State.DISABLED
                 if cmd is None:
                     notes.append("waiting for a DriverCommand")
         elif setpoint < tc.stop_below_rad_s:
             if self.run is not Run.OFF:
                 self.run = Run.IDLE
-            display = State.DISABLED
+            s.display = State.DISABLED
             notes.append("idle: speed setpoint 0")
         else:
             if self.run in (Run.OFF, Run.IDLE):
@@ -428,194 +482,235 @@ class Driver:
             elif direction != self.direction and self.run in (Run.SWEEP, Run.TRACK, Run.RECOVER):
                 self.run = Run.REVERSE
                 self.reverse_step = "down"
-                self.phase_shift_at_reversal = wrap(ph_f - self.phase_ref) if math.isfinite(self.phase_ref) else 0.0
+                self.phase_shift_at_reversal = wrap(s.ph_f - self.phase_ref) if math.isfinite(self.phase_ref) else 0.0
             if self.run is Run.TRACK and self.modes != (tracking, speed_mode):
-                self._reset_loops(tracking, speed_mode, a_f, self.stage.amplitude)
+                self._reset_loops(tracking, speed_mode, s.a_f, self.stage.amplitude)
+        s.running = self.run in (Run.SWEEP, Run.TRACK, Run.RECOVER, Run.REVERSE)
 
-        running = self.run in (Run.SWEEP, Run.TRACK, Run.RECOVER, Run.REVERSE)
-        if running:
-            # targets of the present modes
-            closed = speed_mode is not SpeedMode.OPEN_LOOP
-            speed_dir = direction * speed if math.isfinite(speed) else NAN
-            error = setpoint - speed_dir if closed else 0.0
-            in_track = self.run is Run.TRACK
-            if tracking is TrackingMode.AMPLITUDE_HOLD:
-                v_work = o.voltage_peak
-                a_max = tc.calibration_sensor_v[-1] * derate
-                if speed_mode is SpeedMode.OPEN_LOOP:
-                    a_target = interp(setpoint, tc.calibration_speed_rad_s, tc.calibration_sensor_v) * derate
-                elif speed_mode is SpeedMode.VIA_AMPLITUDE:
-                    self.pi_amp.kp, self.pi_amp.ki = sl.kp_amplitude_v, sl.ki_amplitude_v
-                    self.pi_amp.lo, self.pi_amp.hi = 0.0, a_max
-                    if in_track:
-                        a_target = self.pi_amp.update(error, dt)
-                    else:
-                        a_target = interp(setpoint, tc.calibration_speed_rad_s, tc.calibration_sensor_v) * derate
-                elif speed_mode is SpeedMode.VIA_PHASE:
-                    a_target = a_rated * derate
-            else:
-                if tracking is TrackingMode.PHASE_LOCK:
-                    s_ref = setpoint if speed_mode is SpeedMode.OPEN_LOOP else tc.rated_speed_rad_s
-                    phase_target = interp(s_ref * derate, tc.calibration_speed_rad_s, tc.calibration_phase_shift_rad)
-                if speed_mode is SpeedMode.OPEN_LOOP:
-                    v_work = o.voltage_peak * derate
-                elif speed_mode is SpeedMode.VIA_AMPLITUDE:
-                    self.pi_amp.kp, self.pi_amp.ki = sl.kp_amplitude_v, sl.ki_amplitude_v
-                    self.pi_amp.lo, self.pi_amp.hi = o.min_voltage_peak, o.voltage_limit_peak * derate
-                    v_work = self.pi_amp.update(error, dt) if in_track else o.voltage_peak * derate
-                else:
-                    v_work = o.voltage_peak * derate
-            if speed_mode is SpeedMode.VIA_FREQUENCY:
-                a_target = NAN
-                v_work = o.voltage_peak * (1.0 if tracking is TrackingMode.AMPLITUDE_HOLD else derate)
-            if speed_mode is SpeedMode.VIA_PHASE and in_track:
-                self.pi_phase.kp, self.pi_phase.ki = sl.kp_phase_rad, sl.ki_phase_rad
-                self.pi_phase.lo, self.pi_phase.hi = o.min_phase_rad, math.pi / 2
-                phase_mag = self.pi_phase.update(error, dt)
-            elif speed_mode is SpeedMode.VIA_PHASE:
-                phase_mag = math.pi / 2
-            phase_shift = wrap(ph_f - self.phase_ref) if math.isfinite(self.phase_ref) and math.isfinite(ph_f) else NAN
-
-            # pull-out watch (sensor-to-drive gain collapse while the frequency goes down or holds)
-            # (an implausibly low reading is the sensor-open check's, not a pull-out: a pulled-out stator still
-            # vibrates on the lower branch)
-            if (cfg.sensor_electrode and self.run in (Run.SWEEP, Run.TRACK, Run.RECOVER) and math.isfinite(raw_gain)
-                    and self.dwell >= START_DWELL_S and not open_cond):
-                f_po = self.pullout.update(t, raw_gain, prev.frequency)
-                if f_po is not None:
-                    self._on_pullout(t, f_po, temperature, notes)
-
-            hold = open_cond  # an implausible sensor reading: hold the frequency while the sensor check decides
-            if self.run in (Run.SWEEP, Run.RECOVER) and not hold:
-                target_v = min(v_work, self.stage.v_max)
-                if self.stage.amplitude >= 0.98 * target_v - 1e-9:
-                    self.dwell += dt
-                if self.dwell >= START_DWELL_S:
-                    if not math.isfinite(self.phase_ref) and math.isfinite(ph_f):
-                        self.phase_ref = ph_f
-                        phase_shift = 0.0
-                    done = False
-                    closeness = 1.0
-                    if speed_mode is SpeedMode.VIA_FREQUENCY:
-                        done = speed_dir >= setpoint
-                    elif tracking is TrackingMode.AMPLITUDE_HOLD:
-                        done = math.isfinite(a_f) and a_f >= tc.sweep_done_fraction * a_target
-                        if math.isfinite(a_f) and a_target > 0:
-                            closeness = min(max(2.0 * (1.0 - a_f / a_target), 0.1), 1.0)
-                    elif tracking is TrackingMode.PHASE_LOCK:
-                        done = math.isfinite(phase_shift) and phase_shift <= phase_target
-                        if math.isfinite(phase_shift) and phase_target < 0:
-                            closeness = min(max(2.0 * (1.0 - phase_shift / phase_target), 0.1), 1.0)
-                    else:
-                        fixed = self._fixed_frequency(notes)
-                        done = self.f_cmd <= fixed
-                    if math.isfinite(gain):
-                        self.resonance.add_sweep_sample(prev.frequency, gain)
-                    if not done:
-                        self.f_cmd -= fc.sweep_rate_hz_per_s * closeness * dt
-                        if self.f_cmd <= floor:
-                            self.f_cmd = floor
-                            done = True
-                            self.target_unreached = True
-                    if done:
-                        self._enter_track(tracking, speed_mode, a_f, self.stage.amplitude)
-            elif self.run is Run.TRACK and not hold:
-                max_step = fc.slew_hz_per_s * dt
-                if speed_mode is SpeedMode.VIA_FREQUENCY:
-                    self.pi_f.kp, self.pi_f.ki = sl.kp_frequency_hz, sl.ki_frequency_hz
-                    self.pi_f.lo, self.pi_f.hi = floor, fc.start_hz
-                    self.f_cmd = rate_limit(self.f_cmd, self.pi_f.update(-error, dt), fc.slew_hz_per_s, dt)
-                elif tracking is TrackingMode.AMPLITUDE_HOLD:
-                    if math.isfinite(a_f):
-                        rel = (a_target - a_f) / max(a_target, 1.0)
-                        step = tc.amplitude_gain_hz_per_s * gain_factor * rel * dt
-                        self.f_cmd -= min(max(step, -max_step), max_step)
-                elif tracking is TrackingMode.PHASE_LOCK:
-                    if math.isfinite(phase_shift):
-                        err = phase_shift - phase_target
-                        step = tc.phase_gain_hz_per_s_per_rad * gain_factor * err * dt
-                        self.f_cmd -= min(max(step, -max_step), max_step)
-                else:
-                    self.f_cmd = rate_limit(self.f_cmd, self._fixed_frequency(notes), fc.slew_hz_per_s, dt)
-                self.f_cmd = min(self.f_cmd, fc.start_hz)
-                if tracking is not TrackingMode.FIXED_FREQUENCY and speed_mode is not SpeedMode.VIA_FREQUENCY:
-                    self.resonance.track(prev.frequency, temperature, dt)
-            elif self.run is Run.REVERSE:
-                if self.reverse_step == "down":
-                    v_work = 0.0
-                    if self.stage.amplitude <= 0.0:
-                        self.direction = direction
-                        self.reverse_step, self.reverse_wait = "wait", 0.0
-                if self.reverse_step == "wait":
-                    v_work = 0.0
-                    self.reverse_wait += dt
-                    slow = not math.isfinite(speed) or abs(speed) < p.reversal_speed_rad_s
-                    if slow or self.reverse_wait >= p.reversal_max_wait_s:
-                        self.reverse_step, self.dwell = "up", 0.0
-                        self.pullout.reset()
-                elif self.reverse_step == "up":
-                    if self.stage.amplitude >= 0.98 * min(v_work, self.stage.v_max) - 1e-9:
-                        self.dwell += dt
-                    if self.dwell >= START_DWELL_S:
-                        if math.isfinite(ph_f) and math.isfinite(self.phase_ref):
-                            self.phase_ref = wrap(ph_f - self.phase_shift_at_reversal)
-                        self.run = Run.TRACK
-                        self.reverse_step = ""
-                        self._reset_loops(tracking, speed_mode, a_f, self.stage.amplitude)
-            # the floor binds every mode
-            self.at_floor = self.f_cmd <= floor + 1e-6
-            self.f_cmd = max(self.f_cmd, floor)
-            if self.at_floor and self.run is Run.TRACK and tracking is not TrackingMode.FIXED_FREQUENCY:
-                notes.append(f"at the frequency floor {floor:.0f} Hz")
-
-            # stall
-            if self.run is Run.TRACK:
-                if math.isfinite(speed):
-                    # not turning the commanded way (held, or back-driven by an overload) while driven
-                    cond = (self.direction * speed < p.stall_speed_rad_s and setpoint >= 3.0 * p.stall_speed_rad_s
-                            and self.stage.amplitude >= 0.5 * o.voltage_peak * derate)
-                elif tracking is TrackingMode.AMPLITUDE_HOLD and math.isfinite(a_target) and math.isfinite(a_f):
-                    cond = self.at_floor and a_f < p.stall_amplitude_fraction * a_target
-                else:
-                    cond = False
-                if self.db_stall.update(cond, dt):
-                    self.latched |= Fault.STALL
-                    notes.append("stall detected: output off")
-                    self._stop()
-                    display = State.FAULT
-                    running = False
-        else:
+    def _targets(self, s):
+        """Targets of the present modes; the frequency and amplitude of the sweep, tracking or reversal; the
+        floor; stall."""
+        if not s.running:
             self.at_floor = False
-            phase_shift = NAN
+            s.phase_shift = NAN
             if self.run is Run.IDLE:
-                v_work = 0.0
+                s.v_work = 0.0
+            return
+        self._mode_targets(s)
+        self._watch_pullout(s)
+        hold = s.open_cond  # an implausible sensor reading: hold the frequency while the sensor check decides
+        if self.run in (Run.SWEEP, Run.RECOVER) and not hold:
+            self._sweep(s)
+        elif self.run is Run.TRACK and not hold:
+            self._track(s)
+        elif self.run is Run.REVERSE:
+            self._reverse(s)
+        # the floor binds every mode
+        self.at_floor = self.f_cmd <= s.floor + 1e-6
+        self.f_cmd = max(self.f_cmd, s.floor)
+        if self.at_floor and self.run is Run.TRACK and s.tracking is not TrackingMode.FIXED_FREQUENCY:
+            s.notes.append(f"at the frequency floor {s.floor:.0f} Hz")
+        if self.run is Run.TRACK:
+            self._watch_stall(s)
 
-        # -- output stage -----------------------------------------------------------------------------------
+    def _mode_targets(self, s):
+        """Sensor-amplitude, phase-shift, drive-voltage and phase targets of the tracking and speed modes."""
+        cfg = self.cfg
+        o, tc, sl = cfg.output, cfg.tracking, cfg.speed_loop
+        tracking, speed_mode, setpoint, derate, dt = s.tracking, s.speed_mode, s.setpoint, s.derate, s.dt
+        closed = speed_mode is not SpeedMode.OPEN_LOOP
+        s.speed_dir = speed_dir = s.direction * s.speed if math.isfinite(s.speed) else NAN
+        s.error = error = setpoint - speed_dir if closed else 0.0
+        in_track = self.run is Run.TRACK
+        a_rated = interp(tc.rated_speed_rad_s, tc.calibration_speed_rad_s, tc.calibration_sensor_v)
+        if tracking is TrackingMode.AMPLITUDE_HOLD:
+            s.v_work = o.voltage_peak
+            a_max = tc.calibration_sensor_v[-1] * derate
+            if speed_mode is SpeedMode.OPEN_LOOP:
+                s.a_target = interp(setpoint, tc.calibration_speed_rad_s, tc.calibration_sensor_v) * derate
+            elif speed_mode is SpeedMode.VIA_AMPLITUDE:
+                self.pi_amp.kp, self.pi_amp.ki = sl.kp_amplitude_v, sl.ki_amplitude_v
+                self.pi_amp.lo, self.pi_amp.hi = 0.0, a_max
+                if in_track:
+                    s.a_target = self.pi_amp.update(error, dt)
+                else:
+                    s.a_target = interp(setpoint, tc.calibration_speed_rad_s, tc.calibration_sensor_v) * derate
+            elif speed_mode is SpeedMode.VIA_PHASE:
+                s.a_target = a_rated * derate
+        else:
+            if tracking is TrackingMode.PHASE_LOCK:
+                s_ref = setpoint if speed_mode is SpeedMode.OPEN_LOOP else tc.rated_speed_rad_s
+                s.phase_target = interp(s_ref * derate, tc.calibration_speed_rad_s, tc.calibration_phase_shift_rad)
+            if speed_mode is SpeedMode.OPEN_LOOP:
+                s.v_work = o.voltage_peak * derate
+            elif speed_mode is SpeedMode.VIA_AMPLITUDE:
+                self.pi_amp.kp, self.pi_amp.ki = sl.kp_amplitude_v, sl.ki_amplitude_v
+                self.pi_amp.lo, self.pi_amp.hi = o.min_voltage_peak, o.voltage_limit_peak * derate
+                s.v_work = self.pi_amp.update(error, dt) if in_track else o.voltage_peak * derate
+            else:
+                s.v_work = o.voltage_peak * derate
+        if speed_mode is SpeedMode.VIA_FREQUENCY:
+            s.a_target = NAN
+            s.v_work = o.voltage_peak * (1.0 if tracking is TrackingMode.AMPLITUDE_HOLD else derate)
+        if speed_mode is SpeedMode.VIA_PHASE and in_track:
+            self.pi_phase.kp, self.pi_phase.ki = sl.kp_phase_rad, sl.ki_phase_rad
+            self.pi_phase.lo, self.pi_phase.hi = o.min_phase_rad, math.pi / 2
+            s.phase_mag = self.pi_phase.update(error, dt)
+        elif speed_mode is SpeedMode.VIA_PHASE:
+            s.phase_mag = math.pi / 2
+        s.phase_shift = (wrap(s.ph_f - self.phase_ref) if math.isfinite(self.phase_ref) and math.isfinite(s.ph_f)
+                         else NAN)
+
+    def _watch_pullout(self, s):
+        """Pull-out: the sensor-to-drive gain collapses while the frequency goes down or holds.
+
+        An implausibly low reading is the sensor-open check's, not a pull-out: a pulled-out stator still
+        vibrates on the lower branch.
+        """
+        if (self.cfg.sensor_electrode and self.run in (Run.SWEEP, Run.TRACK, Run.RECOVER)
+                and math.isfinite(s.raw_gain) and self.dwell >= START_DWELL_S and not s.open_cond):
+            f_po = self.pullout.update(s.t, s.raw_gain, s.prev.frequency)
+            if f_po is not None:
+                self._on_pullout(s.t, f_po, s.temperature, s.notes)
+
+    def _sweep(self, s):
+        """Start-up (and recovery) sweep: ramp up, dwell, then down until the tracking target is reached."""
+        fc, tc = self.cfg.frequency, self.cfg.tracking
+        tracking, speed_mode, a_f, a_target, dt = s.tracking, s.speed_mode, s.a_f, s.a_target, s.dt
+        target_v = min(s.v_work, self.stage.v_max)
+        if self.stage.amplitude >= 0.98 * target_v - 1e-9:
+            self.dwell += dt
+        if self.dwell < START_DWELL_S:
+            return
+        if not math.isfinite(self.phase_ref) and math.isfinite(s.ph_f):
+            self.phase_ref = s.ph_f
+            s.phase_shift = 0.0
+        phase_shift, phase_target = s.phase_shift, s.phase_target
+        done = False
+        closeness = 1.0
+        if speed_mode is SpeedMode.VIA_FREQUENCY:
+            done = s.speed_dir >= s.setpoint
+        elif tracking is TrackingMode.AMPLITUDE_HOLD:
+            done = math.isfinite(a_f) and a_f >= tc.sweep_done_fraction * a_target
+            if math.isfinite(a_f) and a_target > 0:
+                closeness = min(max(2.0 * (1.0 - a_f / a_target), 0.1), 1.0)
+        elif tracking is TrackingMode.PHASE_LOCK:
+            done = math.isfinite(phase_shift) and phase_shift <= phase_target
+            if math.isfinite(phase_shift) and phase_target < 0:
+                closeness = min(max(2.0 * (1.0 - phase_shift / phase_target), 0.1), 1.0)
+        else:
+            fixed = self._fixed_frequency(s.notes)
+            done = self.f_cmd <= fixed
+        if math.isfinite(s.gain):
+            self.resonance.add_sweep_sample(s.prev.frequency, s.gain)
+        if not done:
+            self.f_cmd -= fc.sweep_rate_hz_per_s * closeness * dt
+            if self.f_cmd <= s.floor:
+                self.f_cmd = s.floor
+                done = True
+                self.target_unreached = True
+        if done:
+            self._enter_track(tracking, speed_mode, a_f, self.stage.amplitude)
+
+    def _track(self, s):
+        """One step of the tracking loop of the present modes."""
+        fc, tc, sl = self.cfg.frequency, self.cfg.tracking, self.cfg.speed_loop
+        tracking, speed_mode, dt = s.tracking, s.speed_mode, s.dt
+        max_step = fc.slew_hz_per_s * dt
+        if speed_mode is SpeedMode.VIA_FREQUENCY:
+            self.pi_f.kp, self.pi_f.ki = sl.kp_frequency_hz, sl.ki_frequency_hz
+            self.pi_f.lo, self.pi_f.hi = s.floor, fc.start_hz
+            self.f_cmd = rate_limit(self.f_cmd, self.pi_f.update(-s.error, dt), fc.slew_hz_per_s, dt)
+        elif tracking is TrackingMode.AMPLITUDE_HOLD:
+            if math.isfinite(s.a_f):
+                rel = (s.a_target - s.a_f) / max(s.a_target, 1.0)
+                step = tc.amplitude_gain_hz_per_s * s.gain_factor * rel * dt
+                self.f_cmd -= min(max(step, -max_step), max_step)
+        elif tracking is TrackingMode.PHASE_LOCK:
+            if math.isfinite(s.phase_shift):
+                err = s.phase_shift - s.phase_target
+                step = tc.phase_gain_hz_per_s_per_rad * s.gain_factor * err * dt
+                self.f_cmd -= min(max(step, -max_step), max_step)
+        else:
+            self.f_cmd = rate_limit(self.f_cmd, self._fixed_frequency(s.notes), fc.slew_hz_per_s, dt)
+        self.f_cmd = min(self.f_cmd, fc.start_hz)
+        if tracking is not TrackingMode.FIXED_FREQUENCY and speed_mode is not SpeedMode.VIA_FREQUENCY:
+            self.resonance.track(s.prev.frequency, s.temperature, dt)
+
+    def _reverse(self, s):
+        """Reversal: ramp down, flip the phase at zero output, wait for the shaft to slow, ramp up, dwell."""
+        p = self.cfg.protection
+        if self.reverse_step == "down":
+            s.v_work = 0.0
+            if self.stage.amplitude <= 0.0:
+                self.direction = s.direction
+                self.reverse_step, self.reverse_wait = "wait", 0.0
+        if self.reverse_step == "wait":
+            s.v_work = 0.0
+            self.reverse_wait += s.dt
+            slow = not math.isfinite(s.speed) or abs(s.speed) < p.reversal_speed_rad_s
+            if slow or self.reverse_wait >= p.reversal_max_wait_s:
+                self.reverse_step, self.dwell = "up", 0.0
+                self.pullout.reset()
+        elif self.reverse_step == "up":
+            if self.stage.amplitude >= 0.98 * min(s.v_work, self.stage.v_max) - 1e-9:
+                self.dwell += s.dt
+            if self.dwell >= START_DWELL_S:
+                if math.isfinite(s.ph_f) and math.isfinite(self.phase_ref):
+                    self.phase_ref = wrap(s.ph_f - self.phase_shift_at_reversal)
+                self.run = Run.TRACK
+                self.reverse_step = ""
+                self._reset_loops(s.tracking, s.speed_mode, s.a_f, self.stage.amplitude)
+
+    def _watch_stall(self, s):
+        """Stall while tracking: by encoder speed, or without it an unreachable amplitude at the floor."""
+        p = self.cfg.protection
+        speed, a_target, a_f = s.speed, s.a_target, s.a_f
+        if math.isfinite(speed):
+            # not turning the commanded way (held, or back-driven by an overload) while driven
+            cond = (self.direction * speed < p.stall_speed_rad_s and s.setpoint >= 3.0 * p.stall_speed_rad_s
+                    and self.stage.amplitude >= 0.5 * self.cfg.output.voltage_peak * s.derate)
+        elif s.tracking is TrackingMode.AMPLITUDE_HOLD and math.isfinite(a_target) and math.isfinite(a_f):
+            cond = self.at_floor and a_f < p.stall_amplitude_fraction * a_target
+        else:
+            cond = False
+        if self.db_stall.update(cond, s.dt):
+            self.latched |= Fault.STALL
+            s.notes.append("stall detected: output off")
+            self._stop()
+            s.display = State.FAULT
+            s.running = False
+
+    def _output(self, s):
+        """The output stage: amplitude, frequency and phase toward the targets, under the supply's limits."""
+        fc, notes = self.cfg.frequency, s.notes
         if self.run is Run.OFF:
             self.stage.off()
             v_target = 0.0
         elif self.run is Run.IDLE:
             v_target = 0.0
         else:
-            v_target = v_work
-        self.stage.step(dt, v_target, self.f_cmd, self.direction * phase_mag, v_bus, i_max, floor, fc.band_hz[1],
-                        jump=self.jump)
+            v_target = s.v_work
+        self.stage.step(s.dt, v_target, self.f_cmd, self.direction * s.phase_mag, s.v_bus, s.i_max, s.floor,
+                        fc.band_hz[1], jump=self.jump)
         if self.stage.saturated and self.run is not Run.OFF:
-            warn_sat = True
-            notes.append(f"output saturated at {self.stage.v_max:.1f} V peak (bus {v_bus:.1f} V)")
+            s.warn_sat = True
+            notes.append(f"output saturated at {self.stage.v_max:.1f} V peak (bus {s.v_bus:.1f} V)")
         else:
-            warn_sat = False
+            s.warn_sat = False
         if self.stage.current_limited and self.run is not Run.OFF:
             notes.append(f"current limit: output folded back to {100 * self.stage.foldback:.0f} %")
         amp = self.stage.amplitude
         on = self.run is not Run.OFF and not (self.run is Run.IDLE and amp <= 0.0)
         if self.run is Run.IDLE and amp <= 0.0:
             self.stage.frequency = fc.start_hz
-        amp_a = 0.0 if (not on or self.faults.lost_phase == 0) else amp
-        amp_b = 0.0 if (not on or self.faults.lost_phase == 1) else amp
+        s.amp_a = amp_a = 0.0 if (not on or self.faults.lost_phase == 0) else amp
+        s.amp_b = amp_b = 0.0 if (not on or self.faults.lost_phase == 1) else amp
         self.applied = Applied(on, amp_a, amp_b, self.stage.frequency, self.stage.phase)
 
-        # -- status -----------------------------------------------------------------------------------------
+    def _status(self, s):
+        """The Status record of this step (and what the diagnostics report)."""
+        notes, display, derate, temperature = s.notes, s.display, s.derate, s.temperature
         if display is None:
             display = {
                 Run.OFF: State.DISABLED, Run.IDLE: State.DISABLED, Run.SWEEP: State.SWEEPING,
@@ -624,13 +719,13 @@ class Driver:
             }[self.run]
         if self.target_unreached and self.run is Run.TRACK:
             notes.append("tracking target not reached above the floor")
-        flags = self.latched | warn
-        if shutdown:
+        flags = self.latched | s.warn
+        if s.shutdown:
             flags |= Fault.OVER_TEMPERATURE
         if self.run is Run.RECOVER or self.latched & Fault.PULLOUT:
             flags |= Fault.PULLOUT
         level = 2 if display is State.FAULT else (
-            1 if (display is State.TIMEOUT or warn or warn_sat or self.stage.current_limited or notes) else 0)
+            1 if (display is State.TIMEOUT or s.warn or s.warn_sat or self.stage.current_limited or notes) else 0)
         state_name = STATE_NAMES[display]
         if self.run is Run.IDLE and display is State.DISABLED:
             state_name = "idle"
@@ -638,29 +733,30 @@ class Driver:
         message = state_name + (f" ({', '.join(names)})" if names else "")
         if notes:
             message += ": " + "; ".join(notes)
+        running, m = s.running, s.m
         status = Status(
-            t=t, state=int(display), state_name=state_name,
-            tracking_mode=int(tracking), speed_mode=int(speed_mode),
-            frequency=self.applied.frequency, amplitude_a=amp_a, amplitude_b=amp_b, phase_b=self.applied.phase_b,
-            speed_setpoint=direction * setpoint, speed_measured=speed if self.encoder_enabled else NAN,
-            sensor_amplitude_target=a_target if running else NAN,
-            sensor_amplitude=m.sensor_amplitude if raw_ok else NAN,
-            sensor_phase=m.sensor_phase if raw_ok else NAN,
-            resonance_estimate=self.resonance.estimate(temperature), frequency_floor=floor,
-            supply_voltage=v_bus, supply_current=i_supply, motor_temperature=temperature,
+            t=s.t, state=int(display), state_name=state_name,
+            tracking_mode=int(s.tracking), speed_mode=int(s.speed_mode),
+            frequency=self.applied.frequency, amplitude_a=s.amp_a, amplitude_b=s.amp_b, phase_b=self.applied.phase_b,
+            speed_setpoint=s.direction * s.setpoint, speed_measured=s.speed if self.encoder_enabled else NAN,
+            sensor_amplitude_target=s.a_target if running else NAN,
+            sensor_amplitude=m.sensor_amplitude if s.raw_ok else NAN,
+            sensor_phase=m.sensor_phase if s.raw_ok else NAN,
+            resonance_estimate=self.resonance.estimate(temperature), frequency_floor=s.floor,
+            supply_voltage=s.v_bus, supply_current=s.i_supply, motor_temperature=temperature,
             fault_flags=int(flags), active_faults=names, level=level, message=message, notes=notes,
             values={
-                "sensor_amplitude_filtered": a_f, "sensor_phase_shift": phase_shift,
-                "sensor_phase_shift_target": phase_target if running else NAN,
-                "sensor_noise_std": sigma, "resonance_source": self.resonance.source(temperature),
+                "sensor_amplitude_filtered": s.a_f, "sensor_phase_shift": s.phase_shift,
+                "sensor_phase_shift_target": s.phase_target if running else NAN,
+                "sensor_noise_std": s.sigma, "resonance_source": self.resonance.source(temperature),
                 "resonance_fit_hz": self.resonance.fit_hz,
                 "pullout_count": self.pullout_count, "derate": derate, "output_limit": self.stage.v_max,
-                "saturated": warn_sat, "foldback": self.stage.foldback, "at_floor": self.at_floor,
-                "lowest_stable_hz": cfg.lowest_stable_hz, "encoder": self.encoder_enabled,
+                "saturated": s.warn_sat, "foldback": self.stage.foldback, "at_floor": self.at_floor,
+                "lowest_stable_hz": self.cfg.lowest_stable_hz, "encoder": self.encoder_enabled,
             },
         )
         self.last_status = status
-        return self.applied, status
+        return status
 
     def off(self, t, reason):
         """Output off without a feedback sample (the node's feedback-loss timeout); returns (Applied, Status)."""
