@@ -23,7 +23,7 @@ from twm_driver_emu.driver import (
     available_presets,
     load_config,
 )
-from twm_driver_emu.driver.signals import PI, Encoder, wrap
+from twm_driver_emu.driver.signals import PI, DecayingPeak, Encoder, clamp, rate_limit, wrap
 
 CFG = load_config("usr60")
 SPEED = 20.0  # rad/s: a mid-range setpoint, well above the floor on the test double
@@ -101,6 +101,34 @@ def test_pi_is_bumpless_and_does_not_wind_up():
         assert pi.update(100.0, 0.01) == 5.0
     assert pi.integral <= 5.0
     assert pi.update(-1.0, 0.01) < 5.0  # comes off the limit at once
+
+
+def test_decaying_peak_is_the_largest_sample_within_its_window_whatever_the_order():
+    # against the plain definition: samples in time order, late ones, repeated stamps and values, NaN, inf
+    rng = np.random.default_rng(1)
+    peak = DecayingPeak(0.05)
+    kept = []
+    for k in range(5000):
+        late = k % 400 > 300 and rng.random() < 0.3
+        t = 0.01 * k + (rng.choice([-0.04, -0.02, -0.01, 0.0, math.nan, math.inf]) if late else 0.0)
+        value = rng.choice([rng.integers(0, 4) / 4.0, 1.0 - 1e-4 * k, math.nan])
+        if math.isfinite(value):
+            kept = [s for s in kept if s[0] >= t - 0.05 and s[1] > value] + [(t, value, k)]
+        peak.add(t, value, k)
+        assert list(peak.samples) == kept
+        if k % 3:  # the driver asks for the peak after each sample; others may not
+            kept = [s for s in kept if s[0] >= t - 0.05]
+            assert peak.peak(t) == (kept[0] if kept else None)
+            assert list(peak.samples) == kept
+
+
+def test_clamp_and_rate_limit_are_min_max_in_every_case():
+    values = [-1.0, -0.0, 0.0, 0.5, 2.0, math.nan, math.inf, -math.inf]
+    for x in values:
+        for lo in values:
+            for hi in values:
+                assert repr(clamp(x, lo, hi)) == repr(min(max(x, lo), hi))
+                assert repr(rate_limit(x, lo, hi, 0.1)) == repr(min(max(lo, x - hi * 0.1), x + hi * 0.1))
 
 
 def test_wrap():

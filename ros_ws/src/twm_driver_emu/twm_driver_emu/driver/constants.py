@@ -87,6 +87,10 @@ class Injection(IntEnum):
     AMPLIFIER_FAULT = 4
 
 
+_FAULT_BITS = tuple((int(bit), name) for bit, name in FAULT_NAMES.items())
+
+
 def fault_names(flags):
     """The active_faults list of a fault bit mask, lowest bit first."""
-    return [name for bit, name in FAULT_NAMES.items() if int(flags) & int(bit)]
+    flags = int(flags)
+    return [name for bit, name in _FAULT_BITS if flags & bit] if flags else []

@@ -21,22 +21,32 @@ What it does is described in the package README ("Driver (twm_driver_emu)"); in 
 """
 
 import math
+from bisect import bisect_left
 from dataclasses import dataclass, field
 from enum import Enum
+from types import SimpleNamespace
 
-from .constants import STATE_NAMES, Fault, SpeedMode, State, TrackingMode, fault_names
+from .constants import STATE_NAMES, Fault, Injection, SpeedMode, State, TrackingMode, fault_names
 from .faults import FaultConditions
 from .output_stage import Applied, OutputStage, bus_voltage
-from .protections import Debounce, PulloutDetector, ResonanceEstimator, ThermalProtection
-from .signals import PI, Encoder, LowPass, PhasorLowPass, rate_limit, wrap
+from .protections import Debounce, PulloutDetector, ResonanceEstimator, ThermalProtection, thermal_scale
+from .signals import PI, Encoder, LowPass, PhasorLowPass, clamp, rate_limit, wrap
 
 NAN = math.nan
 #: Dwell at the start frequency once the output is up: settles the vibration, measures the phase reference [s].
 START_DWELL_S = 0.05
 #: The sensor noise estimate must stay above its threshold this long before SENSOR_NOISY is flagged [s].
 NOISE_CONFIRM_S = 0.3
+#: The fault bits as plain ints, by name (IntFlag arithmetic costs about a microsecond an operation).
+BIT = SimpleNamespace(**{f.name: int(f) for f in Fault})
 #: Faults that stop the output while latched.
-STOPPING = Fault.SENSOR_DISCONNECTED | Fault.PHASE_LOST | Fault.AMPLIFIER | Fault.STALL | Fault.PULLOUT
+STOPPING = BIT.SENSOR_DISCONNECTED | BIT.PHASE_LOST | BIT.AMPLIFIER | BIT.STALL | BIT.PULLOUT
+#: Latched faults that clearing an injection (InjectFault.fault) resets.
+CLEARS = {int(Injection.SENSOR_DISCONNECTED): BIT.SENSOR_DISCONNECTED, int(Injection.PHASE_LOST): BIT.PHASE_LOST,
+          int(Injection.AMPLIFIER_FAULT): BIT.AMPLIFIER}
+#: The modes by value (an enum call costs about a microsecond).
+TRACKING_MODES = {int(m): m for m in TrackingMode}
+SPEED_MODES = {int(m): m for m in SpeedMode}
 
 
 @dataclass
@@ -67,7 +77,7 @@ class Command:
     fixed_frequency: float = 0.0
 
 
-@dataclass
+@dataclass(slots=True)
 class Status:
     """DriverStatus fields plus what the diagnostics report."""
 
@@ -108,6 +118,11 @@ class Run(Enum):
     RECOVER = "recover"
 
 
+#: The State a run state reports (TRACK: DERATED while derating).
+RUN_STATE = {Run.OFF: State.DISABLED, Run.IDLE: State.DISABLED, Run.SWEEP: State.SWEEPING, Run.TRACK: State.TRACKING,
+             Run.REVERSE: State.REVERSING, Run.RECOVER: State.PULLOUT_RECOVERY}
+
+
 class _Step:
     """What one control step has found so far, handed from phase to phase of :meth:`Driver.update`.
 
@@ -118,7 +133,7 @@ class _Step:
     phase [V], ``checking`` (the output is high enough for the sensor, phase and pull-out checks),
     ``gain``/``raw_gain`` filtered / unfiltered sensor-to-drive gain, ``v_bus`` [V], ``i_supply`` [A], ``speed``
     encoder speed [rad/s] (NaN without encoder), ``temperature`` [degC], ``derate`` factor, ``shutdown``
-    (over-temperature), ``floor`` frequency floor [Hz];
+    (over-temperature), ``scale`` thermal frequency scale, ``floor`` frequency floor [Hz];
     protect: ``open_cond`` (implausibly low sensor reading), ``i_max`` largest phase current [A], ``warn``
     (warning fault bits);
     state: ``tracking``/``speed_mode`` in effect, ``direction`` (+1/-1), ``setpoint`` [rad/s], ``display``
@@ -131,8 +146,8 @@ class _Step:
 
     __slots__ = (
         "t", "dt", "notes", "m", "prev", "raw_ok", "a_f", "ph_f", "sigma", "gain_factor", "v_prev", "v_mean",
-        "checking", "gain", "raw_gain", "v_bus", "i_supply", "speed", "temperature", "derate", "shutdown", "floor",
-        "open_cond", "i_max", "warn",
+        "checking", "gain", "raw_gain", "v_bus", "i_supply", "speed", "temperature", "derate", "shutdown", "scale",
+        "floor", "open_cond", "i_max", "warn",
         "tracking", "speed_mode", "direction", "setpoint", "display", "running",
         "a_target", "phase_target", "phase_shift", "v_work", "phase_mag", "speed_dir", "error",
         "warn_sat", "amp_a", "amp_b",
@@ -140,14 +155,14 @@ class _Step:
 
 
 def interp(x, xs, ys):
-    """Piecewise-linear interpolation, clamped at the ends."""
+    """Piecewise-linear interpolation on increasing ``xs``, clamped at the ends (NaN: the last value)."""
     if x <= xs[0]:
         return ys[0]
-    for i in range(1, len(xs)):
-        if x <= xs[i]:
-            w = (x - xs[i - 1]) / (xs[i] - xs[i - 1])
-            return ys[i - 1] + w * (ys[i] - ys[i - 1])
-    return ys[-1]
+    if not x <= xs[-1]:
+        return ys[-1]
+    i = bisect_left(xs, x)
+    w = (x - xs[i - 1]) / (xs[i] - xs[i - 1])
+    return ys[i - 1] + w * (ys[i] - ys[i - 1])
 
 
 class Driver:
@@ -185,7 +200,6 @@ class Driver:
         self.db_phase = Debounce(config.protection.phase_loss_time_s)
         self.db_stall = Debounce(config.protection.stall_time_s)
         self.db_noise = Debounce(NOISE_CONFIRM_S)
-        self.low_gain_samples = 0
         self.temperature = NAN
         self.cmd = None
         self.enable_edge = False
@@ -193,7 +207,7 @@ class Driver:
         self.run = Run.OFF
         self.direction = 1
         self.f_cmd = config.frequency.start_hz
-        self.latched = Fault.NONE
+        self.latched = 0  # latched fault bits
         self.uv_lockout = False
         self.pullout_times = []
         self.pullout_count = 0
@@ -226,6 +240,9 @@ class Driver:
         self.encoder.resolution = 2.0 * math.pi / sl.encoder_counts_per_rev
         self.encoder.filter.tau = sl.speed_filter_s
         self.faults.open_noise_v = p.sensor_open_noise_v
+        tc = config.tracking
+        self.lowest_stable_hz = config.lowest_stable_hz
+        self.a_rated = interp(tc.rated_speed_rad_s, tc.calibration_speed_rad_s, tc.calibration_sensor_v)
 
     def command(self, cmd):
         if cmd.enable and (self.cmd is None or not self.cmd.enable):
@@ -242,11 +259,11 @@ class Driver:
         """An InjectFault request; returns (success, message). Clearing a fault also resets its latch."""
         ok, message = self.faults.inject(kind, active, magnitude)
         if ok and not active:
-            self.latched &= ~{0: Fault.SENSOR_DISCONNECTED, 3: Fault.PHASE_LOST, 4: Fault.AMPLIFIER}.get(
-                int(kind), Fault.NONE)
-            if int(kind) == 0:
+            kind = int(kind)
+            self.latched &= ~CLEARS.get(kind, 0)
+            if kind == Injection.SENSOR_DISCONNECTED:
                 self.db_sensor.reset()
-            if int(kind) == 3:
+            if kind == Injection.PHASE_LOST:
                 self.db_phase.reset()
         return ok, message
 
@@ -255,13 +272,13 @@ class Driver:
     def _effective_modes(self, notes):
         cmd, cfg = self.cmd, self.cfg
         try:
-            tracking = TrackingMode(int(cmd.tracking_mode))
-        except ValueError:
+            tracking = TRACKING_MODES[int(cmd.tracking_mode)]
+        except (KeyError, ValueError):
             notes.append(f"unknown tracking_mode {cmd.tracking_mode}: amplitude hold")
             tracking = TrackingMode.AMPLITUDE_HOLD
         try:
-            speed_mode = SpeedMode(int(cmd.speed_mode))
-        except ValueError:
+            speed_mode = SPEED_MODES[int(cmd.speed_mode)]
+        except (KeyError, ValueError):
             notes.append(f"unknown speed_mode {cmd.speed_mode}: open loop")
             speed_mode = SpeedMode.OPEN_LOOP
         if not cfg.sensor_electrode and tracking is not TrackingMode.FIXED_FREQUENCY:
@@ -311,7 +328,7 @@ class Driver:
         self.noise_var.reset()
         notes.append(f"pull-out at {f_po:.0f} Hz: jumped to {self.cfg.frequency.start_hz:.0f} Hz, re-sweeping")
         if len(self.pullout_times) > p.max_pullouts:
-            self.latched |= Fault.PULLOUT
+            self.latched |= BIT.PULLOUT
         self._start_sweep(Run.RECOVER)
 
     def _enter_track(self, tracking, speed_mode, a_f, v_work):
@@ -351,29 +368,30 @@ class Driver:
         p, o, tc = cfg.protection, cfg.output, cfg.tracking
         t = float(fb.t)
         s.t = t
-        s.dt = dt = 0.0 if not math.isfinite(self.t) else min(max(t - self.t, 0.0), 0.25)
+        s.dt = dt = 0.0 if not math.isfinite(self.t) else clamp(t - self.t, 0.0, 0.25)
         self.t = t if not math.isfinite(self.t) else max(t, self.t)
         s.notes = []
         self.jump = False
         s.m = m = self.faults.measure(fb)
         s.prev = prev = self.applied
 
-        s.raw_ok = raw_ok = m.sensor_available and math.isfinite(m.sensor_amplitude) and math.isfinite(m.sensor_phase)
-        a_f_prev = self.sensor.amplitude
+        amp, noise_var = m.sensor_amplitude, self.noise_var
+        s.raw_ok = raw_ok = m.sensor_available and math.isfinite(amp) and math.isfinite(m.sensor_phase)
         if raw_ok:
             # sensor noise from first differences while tracking (the output is steady then); the clip keeps
             # steps of the signal itself from counting as noise
             if math.isfinite(self.prev_raw) and dt > 0.0 and self.run is Run.TRACK:
-                d2 = 0.5 * (m.sensor_amplitude - self.prev_raw) ** 2
-                var = self.noise_var.value if math.isfinite(self.noise_var.value) else 0.0
-                ref = a_f_prev if math.isfinite(a_f_prev) else m.sensor_amplitude
-                self.noise_var.update(min(d2, 16.0 * var + (0.02 * ref) ** 2), dt)
-            self.prev_raw = m.sensor_amplitude
+                d2 = 0.5 * (amp - self.prev_raw) ** 2
+                var = noise_var.value if math.isfinite(noise_var.value) else 0.0
+                a_f_prev = self.sensor.amplitude
+                ref = a_f_prev if math.isfinite(a_f_prev) else amp
+                noise_var.update(min(d2, 16.0 * var + (0.02 * ref) ** 2), dt)
+            self.prev_raw = amp
         self.sensor.tau = tc.noisy_filter_s if self.noisy else tc.sensor_filter_s
-        self.sensor.update(m.sensor_amplitude, m.sensor_phase, dt)
-        s.a_f = a_f = self.sensor.amplitude
-        s.ph_f = self.sensor.phase
-        s.sigma = sigma = math.sqrt(self.noise_var.value) if math.isfinite(self.noise_var.value) else 0.0
+        self.sensor.update(amp, m.sensor_phase, dt)
+        a_f, ph_f = self.sensor.polar()
+        s.a_f, s.ph_f = a_f, ph_f
+        s.sigma = sigma = math.sqrt(noise_var.value) if math.isfinite(noise_var.value) else 0.0
         if math.isfinite(a_f) and a_f > 1.0:
             if self.db_noise.update(sigma > p.noise_warn_fraction * a_f, dt):
                 self.noisy = True
@@ -386,12 +404,13 @@ class Driver:
         s.checking = checking = prev.enable and v_prev >= p.min_check_voltage_fraction * o.voltage_peak
         s.gain = a_f / v_mean if (checking and v_mean > 0.0 and math.isfinite(a_f)) else NAN
         # unfiltered gain for the pull-out watch: a collapse must be seen at once, noise cannot fake a halving
-        s.raw_gain = m.sensor_amplitude / v_mean if (checking and v_mean > 0.0 and raw_ok) else NAN
+        s.raw_gain = amp / v_mean if (checking and v_mean > 0.0 and raw_ok) else NAN
         s.v_bus, s.i_supply = bus_voltage(cfg, self.faults.supply_sag, m.input_power, m.current_a, m.current_b)
         s.speed = self.encoder.speed if self.encoder_enabled else NAN
         s.temperature = temperature = self.temperature
         s.derate, s.shutdown = self.thermal.update(temperature)
-        s.floor = self.resonance.floor(temperature, cfg.lowest_stable_hz)
+        s.scale = scale = thermal_scale(cfg, temperature)
+        s.floor = self.resonance.floor(temperature, scale, self.lowest_stable_hz)
 
     def _protect(self, s):
         """Latch reset on an enable edge, fault detection, warnings."""
@@ -400,22 +419,22 @@ class Driver:
         m, dt, checking, v_prev, v_mean, v_bus = s.m, s.dt, s.checking, s.v_prev, s.v_mean, s.v_bus
         # an enable edge resets latched faults (detected again if the cause persists)
         if self.enable_edge:
-            self.latched = Fault.NONE
+            self.latched = 0
             self.db_sensor.reset()
             self.db_phase.reset()
             self.db_stall.reset()
             self.pullout_times = []
             self.enable_edge = False
 
-        warn = Fault.NONE
+        warn = 0
         s.open_cond = open_cond = False
         if cfg.sensor_electrode:
             s.open_cond = open_cond = checking and (
                 not s.raw_ok or m.sensor_amplitude < p.sensor_open_ratio * max(v_mean, 1e-9))
             if self.db_sensor.update(open_cond, dt):
-                self.latched |= Fault.SENSOR_DISCONNECTED
+                self.latched |= BIT.SENSOR_DISCONNECTED
             if self.noisy:
-                warn |= Fault.SENSOR_NOISY
+                warn |= BIT.SENSOR_NOISY
         if checking and v_prev > 0.0:
             ya, yb = m.current_a / v_prev, m.current_b / v_prev
             big = max(ya, yb)
@@ -423,19 +442,19 @@ class Driver:
         else:
             phase_cond = False
         if self.db_phase.update(phase_cond, dt):
-            self.latched |= Fault.PHASE_LOST
+            self.latched |= BIT.PHASE_LOST
         s.i_max = i_max = max(m.current_a, m.current_b)
         if self.faults.amplifier_tripped or (s.prev.enable and i_max > o.current_trip_a):
-            self.latched |= Fault.AMPLIFIER
+            self.latched |= BIT.AMPLIFIER
         sup = cfg.supply
         if v_bus < sup.undervoltage_trip_fraction * sup.voltage_v:
             self.uv_lockout = True
         elif self.uv_lockout and v_bus > sup.undervoltage_release_fraction * sup.voltage_v:
             self.uv_lockout = False
         if v_bus < sup.undervoltage_warn_fraction * sup.voltage_v or self.uv_lockout:
-            warn |= Fault.SUPPLY_SAG
+            warn |= BIT.SUPPLY_SAG
         if s.derate < 1.0 or s.shutdown:
-            warn |= Fault.OVER_TEMPERATURE
+            warn |= BIT.OVER_TEMPERATURE
         s.warn = warn
         if self.uv_lockout:
             s.notes.append(f"supply undervoltage lockout: bus {v_bus:.1f} V")
@@ -447,7 +466,7 @@ class Driver:
         tc, notes = self.cfg.tracking, s.notes
         cmd = self.cmd
         timed_out = (cmd is not None and self.command_timeout > 0.0 and s.t - cmd.t > self.command_timeout)
-        stopping = bool(self.latched & STOPPING) or s.shutdown or self.uv_lockout
+        stopping = self.latched & STOPPING != 0 or s.shutdown or self.uv_lockout
         s.tracking, s.speed_mode = tracking, speed_mode = (
             self._effective_modes(notes) if cmd is not None else (TrackingMode.AMPLITUDE_HOLD, SpeedMode.OPEN_LOOP))
         s.direction = direction = -1 if cmd is not None and cmd.direction < 0 else 1
@@ -522,7 +541,6 @@ class Driver:
         s.speed_dir = speed_dir = s.direction * s.speed if math.isfinite(s.speed) else NAN
         s.error = error = setpoint - speed_dir if closed else 0.0
         in_track = self.run is Run.TRACK
-        a_rated = interp(tc.rated_speed_rad_s, tc.calibration_speed_rad_s, tc.calibration_sensor_v)
         if tracking is TrackingMode.AMPLITUDE_HOLD:
             s.v_work = o.voltage_peak
             a_max = tc.calibration_sensor_v[-1] * derate
@@ -536,7 +554,7 @@ class Driver:
                 else:
                     s.a_target = interp(setpoint, tc.calibration_speed_rad_s, tc.calibration_sensor_v) * derate
             elif speed_mode is SpeedMode.VIA_PHASE:
-                s.a_target = a_rated * derate
+                s.a_target = self.a_rated * derate
         else:
             if tracking is TrackingMode.PHASE_LOCK:
                 s_ref = setpoint if speed_mode is SpeedMode.OPEN_LOOP else tc.rated_speed_rad_s
@@ -593,11 +611,11 @@ class Driver:
         elif tracking is TrackingMode.AMPLITUDE_HOLD:
             done = math.isfinite(a_f) and a_f >= tc.sweep_done_fraction * a_target
             if math.isfinite(a_f) and a_target > 0:
-                closeness = min(max(2.0 * (1.0 - a_f / a_target), 0.1), 1.0)
+                closeness = clamp(2.0 * (1.0 - a_f / a_target), 0.1, 1.0)
         elif tracking is TrackingMode.PHASE_LOCK:
             done = math.isfinite(phase_shift) and phase_shift <= phase_target
             if math.isfinite(phase_shift) and phase_target < 0:
-                closeness = min(max(2.0 * (1.0 - phase_shift / phase_target), 0.1), 1.0)
+                closeness = clamp(2.0 * (1.0 - phase_shift / phase_target), 0.1, 1.0)
         else:
             fixed = self._fixed_frequency(s.notes)
             done = self.f_cmd <= fixed
@@ -625,12 +643,12 @@ class Driver:
             if math.isfinite(s.a_f):
                 rel = (s.a_target - s.a_f) / max(s.a_target, 1.0)
                 step = tc.amplitude_gain_hz_per_s * s.gain_factor * rel * dt
-                self.f_cmd -= min(max(step, -max_step), max_step)
+                self.f_cmd -= clamp(step, -max_step, max_step)
         elif tracking is TrackingMode.PHASE_LOCK:
             if math.isfinite(s.phase_shift):
                 err = s.phase_shift - s.phase_target
                 step = tc.phase_gain_hz_per_s_per_rad * s.gain_factor * err * dt
-                self.f_cmd -= min(max(step, -max_step), max_step)
+                self.f_cmd -= clamp(step, -max_step, max_step)
         else:
             self.f_cmd = rate_limit(self.f_cmd, self._fixed_frequency(s.notes), fc.slew_hz_per_s, dt)
         self.f_cmd = min(self.f_cmd, fc.start_hz)
@@ -675,7 +693,7 @@ class Driver:
         else:
             cond = False
         if self.db_stall.update(cond, s.dt):
-            self.latched |= Fault.STALL
+            self.latched |= BIT.STALL
             s.notes.append("stall detected: output off")
             self._stop()
             s.display = State.FAULT
@@ -712,18 +730,14 @@ class Driver:
         """The Status record of this step (and what the diagnostics report)."""
         notes, display, derate, temperature = s.notes, s.display, s.derate, s.temperature
         if display is None:
-            display = {
-                Run.OFF: State.DISABLED, Run.IDLE: State.DISABLED, Run.SWEEP: State.SWEEPING,
-                Run.REVERSE: State.REVERSING, Run.RECOVER: State.PULLOUT_RECOVERY,
-                Run.TRACK: State.DERATED if derate < 1.0 else State.TRACKING,
-            }[self.run]
+            display = State.DERATED if self.run is Run.TRACK and derate < 1.0 else RUN_STATE[self.run]
         if self.target_unreached and self.run is Run.TRACK:
             notes.append("tracking target not reached above the floor")
         flags = self.latched | s.warn
         if s.shutdown:
-            flags |= Fault.OVER_TEMPERATURE
-        if self.run is Run.RECOVER or self.latched & Fault.PULLOUT:
-            flags |= Fault.PULLOUT
+            flags |= BIT.OVER_TEMPERATURE
+        if self.run is Run.RECOVER or self.latched & BIT.PULLOUT:
+            flags |= BIT.PULLOUT
         level = 2 if display is State.FAULT else (
             1 if (display is State.TIMEOUT or s.warn or s.warn_sat or self.stage.current_limited or notes) else 0)
         state_name = STATE_NAMES[display]
@@ -742,17 +756,17 @@ class Driver:
             sensor_amplitude_target=s.a_target if running else NAN,
             sensor_amplitude=m.sensor_amplitude if s.raw_ok else NAN,
             sensor_phase=m.sensor_phase if s.raw_ok else NAN,
-            resonance_estimate=self.resonance.estimate(temperature), frequency_floor=s.floor,
+            resonance_estimate=self.resonance.estimate(temperature, s.scale), frequency_floor=s.floor,
             supply_voltage=s.v_bus, supply_current=s.i_supply, motor_temperature=temperature,
-            fault_flags=int(flags), active_faults=names, level=level, message=message, notes=notes,
+            fault_flags=flags, active_faults=names, level=level, message=message, notes=notes,
             values={
                 "sensor_amplitude_filtered": s.a_f, "sensor_phase_shift": s.phase_shift,
                 "sensor_phase_shift_target": s.phase_target if running else NAN,
-                "sensor_noise_std": s.sigma, "resonance_source": self.resonance.source(temperature),
+                "sensor_noise_std": s.sigma, "resonance_source": self.resonance.source(temperature, s.scale),
                 "resonance_fit_hz": self.resonance.fit_hz,
                 "pullout_count": self.pullout_count, "derate": derate, "output_limit": self.stage.v_max,
                 "saturated": s.warn_sat, "foldback": self.stage.foldback, "at_floor": self.at_floor,
-                "lowest_stable_hz": self.cfg.lowest_stable_hz, "encoder": self.encoder_enabled,
+                "lowest_stable_hz": self.lowest_stable_hz, "encoder": self.encoder_enabled,
             },
         )
         self.last_status = status
@@ -768,10 +782,11 @@ class Driver:
             tracking_mode=last.tracking_mode if last else 0, speed_mode=last.speed_mode if last else 0,
             frequency=self.stage.frequency, amplitude_a=0.0, amplitude_b=0.0, phase_b=self.stage.phase,
             speed_setpoint=last.speed_setpoint if last else 0.0, speed_measured=NAN, sensor_amplitude_target=NAN,
-            sensor_amplitude=NAN, sensor_phase=NAN, resonance_estimate=self.resonance.estimate(self.temperature),
+            sensor_amplitude=NAN, sensor_phase=NAN,
+            resonance_estimate=self.resonance.estimate(self.temperature, thermal_scale(self.cfg, self.temperature)),
             frequency_floor=last.frequency_floor if last else NAN,
             supply_voltage=last.supply_voltage if last else NAN, supply_current=0.0,
-            motor_temperature=self.temperature, fault_flags=int(self.latched), active_faults=fault_names(self.latched),
+            motor_temperature=self.temperature, fault_flags=self.latched, active_faults=fault_names(self.latched),
             level=2, message=f"fault: {reason}", notes=[reason], values={},
         )
         self.last_status = status

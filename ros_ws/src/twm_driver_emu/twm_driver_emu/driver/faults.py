@@ -25,7 +25,7 @@ import numpy as np
 from .constants import Injection
 
 
-@dataclass
+@dataclass(slots=True)
 class Measurement:
     """What the driver's inputs read at one sample (after any injected fault)."""
 

@@ -17,10 +17,10 @@ flips sign only at zero amplitude.
 import math
 from dataclasses import dataclass
 
-from .signals import rate_limit
+from .signals import clamp, rate_limit
 
 
-@dataclass
+@dataclass(slots=True)
 class Applied:
     """The output of one control step (what the DriveCommand carries)."""
 
@@ -34,7 +34,7 @@ class Applied:
 def bus_voltage(cfg, sag, input_power, current_a, current_b):
     """(bus voltage [V], supply current [A]) of the supply under the stage's present demand."""
     s, o = cfg.supply, cfg.output
-    v_src = s.voltage_v * (1.0 - min(max(sag, 0.0), 1.0))
+    v_src = s.voltage_v * (1.0 - clamp(sag, 0.0, 1.0))
     p_in = max(input_power, 0.0) if math.isfinite(input_power) else 0.0
     ia = current_a if math.isfinite(current_a) else 0.0
     ib = current_b if math.isfinite(current_b) else 0.0
@@ -76,31 +76,32 @@ class OutputStage:
         ``i_max`` is the largest measured phase current [A] (for the foldback); ``f_lo``/``f_hi`` bound the
         frequency (floor and band); ``jump`` moves the frequency to its target at once.
         """
-        o, f = self.cfg.output, self.cfg.frequency
-        if math.isfinite(i_max) and i_max > o.current_limit_a:
-            self.foldback = max(0.1, self.foldback - 2.0 * dt * (i_max / o.current_limit_a - 1.0) - 0.02)
+        cfg = self.cfg
+        o, f = cfg.output, cfg.frequency
+        i_limit, foldback = o.current_limit_a, self.foldback
+        if math.isfinite(i_max) and i_max > i_limit:
+            self.foldback = foldback = max(0.1, foldback - 2.0 * dt * (i_max / i_limit - 1.0) - 0.02)
             self.current_limited = True
         else:
-            if self.foldback < 1.0 and (not math.isfinite(i_max) or i_max < 0.95 * o.current_limit_a):
-                self.foldback = min(1.0, self.foldback + 0.5 * dt)
-            self.current_limited = self.foldback < 1.0
-        self.v_max = min(o.voltage_limit_peak, self.cfg.supply.boost_gain * v_bus) * self.foldback
+            if foldback < 1.0 and (not math.isfinite(i_max) or i_max < 0.95 * i_limit):
+                self.foldback = foldback = min(1.0, foldback + 0.5 * dt)
+            self.current_limited = foldback < 1.0
+        self.v_max = v_max = min(o.voltage_limit_peak, cfg.supply.boost_gain * v_bus) * foldback
         wanted = max(0.0, v_target)
-        self.saturated = wanted > self.v_max + 1e-9
-        self.amplitude = min(rate_limit(self.amplitude, min(wanted, self.v_max), o.amplitude_slew_v_per_s, dt),
-                             self.v_max)
-        f_target = min(max(f_target, f_lo), f_hi)
+        self.saturated = wanted > v_max + 1e-9
+        self.amplitude = amplitude = min(rate_limit(self.amplitude, min(wanted, v_max), o.amplitude_slew_v_per_s, dt),
+                                         v_max)
+        f_target = clamp(f_target, f_lo, f_hi)
         if jump:
             self.frequency = f_target
         else:
-            self.frequency = rate_limit(self.frequency, f_target, f.slew_hz_per_s, dt)
-            self.frequency = min(max(self.frequency, f.band_hz[0]), f.band_hz[1])
-        if self.amplitude <= 0.0 or math.copysign(1.0, phase_target) != math.copysign(1.0, self.phase):
-            if self.amplitude <= 0.0:
-                self.phase = phase_target  # sign flips only at zero output
-            else:
-                self.phase = math.copysign(max(abs(rate_limit(abs(self.phase), 0.0, o.phase_slew_rad_per_s, dt)),
-                                               1e-6), self.phase)
+            lo, hi = f.band_hz
+            self.frequency = clamp(rate_limit(self.frequency, f_target, f.slew_hz_per_s, dt), lo, hi)
+        phase = self.phase
+        if amplitude <= 0.0:
+            self.phase = phase_target  # the sign flips only at zero output
+        elif math.copysign(1.0, phase_target) != math.copysign(1.0, phase):
+            self.phase = math.copysign(max(abs(rate_limit(abs(phase), 0.0, o.phase_slew_rad_per_s, dt)), 1e-6), phase)
         else:
-            self.phase = rate_limit(self.phase, phase_target, o.phase_slew_rad_per_s, dt)
-        return self.amplitude
+            self.phase = rate_limit(phase, phase_target, o.phase_slew_rad_per_s, dt)
+        return amplitude

@@ -47,6 +47,9 @@ class ResonanceEstimator:
     gives a fit (below resonance 1/g, g the sensor-to-drive gain, is nearly linear in f far from it; the line
     reaches 0 near the resonance), reported as a diagnostic only: on the twm_model USR60 the curve flattens
     near resonance and the fit lands ~0.8 kHz above the measured pull-out.
+
+    Temperatures are in degC; a method that takes ``scale`` wants ``thermal_scale(cfg, temperature_c)`` of its
+    ``temperature_c`` (the driver computes it once per step).
     """
 
     N_FIT = 40
@@ -68,15 +71,15 @@ class ResonanceEstimator:
             self.samples.append((f, 1.0 / gain))
             del self.samples[: -self.N_FIT]
 
-    def _base(self, temperature_c):
+    def _base(self, temperature_c, scale):
         if math.isfinite(temperature_c) or not math.isfinite(self.follow_hz):
-            return self.cfg.frequency.nominal_resonance_hz * thermal_scale(self.cfg, temperature_c)
+            return self.cfg.frequency.nominal_resonance_hz * scale
         return self.follow_hz
 
     def end_sweep(self, f_end, temperature_c):
         """The sweep ended at ``f_end``: remember the distance to the estimate, fit the history."""
         if not math.isfinite(temperature_c):
-            self.offset_hz = f_end - self._base(temperature_c)
+            self.offset_hz = f_end - self._base(temperature_c, thermal_scale(self.cfg, temperature_c))
             self.follow_hz = f_end - self.offset_hz
             self.smooth.reset(self.follow_hz)
         pts, self.samples = self.samples, []
@@ -104,24 +107,23 @@ class ResonanceEstimator:
             self.offset_hz = math.nan  # re-learned at the end of the recovery sweep
             self.smooth.reset(self.follow_hz)
 
-    def source(self, temperature_c):
-        if self.pullout_ref_hz * thermal_scale(self.cfg, temperature_c) >= self._base(temperature_c):
+    def source(self, temperature_c, scale):
+        if self.pullout_ref_hz * scale >= self._base(temperature_c, scale):
             return "pullout"
         if math.isfinite(temperature_c):
             return "factory, temperature-compensated"
         return "factory, following the tracking frequency" if math.isfinite(self.follow_hz) else "factory"
 
-    def estimate(self, temperature_c):
-        return max(self._base(temperature_c), self.pullout_ref_hz * thermal_scale(self.cfg, temperature_c))
+    def estimate(self, temperature_c, scale):
+        return max(self._base(temperature_c, scale), self.pullout_ref_hz * scale)
 
-    def floor(self, temperature_c, lowest_stable_hz):
+    def floor(self, temperature_c, scale, lowest_stable_hz):
         """Lowest frequency allowed now: band, lowest stable frequency, resonance + margin [Hz]."""
         f = self.cfg.frequency
-        scale = thermal_scale(self.cfg, temperature_c)
-        candidates = [f.band_hz[0], self.estimate(temperature_c) + f.floor_margin_hz]
+        floor = max(f.band_hz[0], self.estimate(temperature_c, scale) + f.floor_margin_hz)
         if lowest_stable_hz > 0.0:
-            candidates.append(lowest_stable_hz * scale)
-        return min(max(candidates), f.start_hz)
+            floor = max(floor, lowest_stable_hz * scale)
+        return min(floor, f.start_hz)
 
 
 class PulloutDetector:

@@ -1,12 +1,22 @@
 """Small signal-processing blocks of the driver: filters, the encoder, a PI controller, rate limits."""
 
+import itertools
 import math
+from collections import deque
+
+
+def clamp(x, lo, hi):
+    """``min(max(x, lo), hi)``, the same in every case (NaN, signed zeros), at a fraction of its cost."""
+    x = lo if lo > x else x
+    return hi if hi < x else x
 
 
 def rate_limit(current, target, max_rate, dt):
-    """Move ``current`` toward ``target`` by at most ``max_rate * dt``."""
+    """Move ``current`` toward ``target`` by at most ``max_rate * dt`` (the ``clamp`` of ``target``)."""
     step = max_rate * dt
-    return min(max(target, current - step), current + step)
+    lo, hi = current - step, current + step
+    target = lo if lo > target else target
+    return hi if hi < target else target
 
 
 def wrap(angle):
@@ -51,9 +61,12 @@ class PhasorLowPass:
     def amplitude(self):
         return abs(self.value) if math.isfinite(self.value.real) else math.nan
 
-    @property
-    def phase(self):
-        return math.atan2(self.value.imag, self.value.real) if math.isfinite(self.value.real) else math.nan
+    def polar(self):
+        """(amplitude, phase [rad]) of the filtered phasor; NaN before the first sample."""
+        z = self.value
+        if math.isfinite(z.real):
+            return abs(z), math.atan2(z.imag, z.real)
+        return math.nan, math.nan
 
     def update(self, amplitude, phase, dt):
         if not (math.isfinite(amplitude) and math.isfinite(phase)):
@@ -107,33 +120,64 @@ class PI:
 
     def reset(self, output):
         """Bumpless start: the integrator takes the value that gives ``output`` at zero error."""
-        self.integral = min(max(output, self.lo), self.hi)
+        self.integral = clamp(output, self.lo, self.hi)
 
     def update(self, error, dt):
         proposed = self.integral + self.ki * error * dt
         out = proposed + self.kp * error
         if out > self.hi and error > 0 or out < self.lo and error < 0:
             proposed = self.integral  # saturated and pushing further: hold the integrator
-        self.integral = min(max(proposed, self.lo), self.hi)
-        return min(max(self.integral + self.kp * error, self.lo), self.hi)
+        self.integral = clamp(proposed, self.lo, self.hi)
+        return clamp(self.integral + self.kp * error, self.lo, self.hi)
 
 
 class DecayingPeak:
-    """Largest value (with its tag) seen within the last ``window`` seconds."""
+    """Largest value (with its tag) seen within the last ``window`` seconds.
+
+    It keeps the samples within the window that are larger than every later one, so their values fall
+    strictly and the first is the peak. While their times rise (samples in time order, the normal case) the
+    window drops a prefix and a new sample drops the smaller ones at the end, in constant time per sample;
+    otherwise each call filters all of them.
+    """
 
     def __init__(self, window):
         self.window = window
-        self.samples = []  # (t, value, tag)
+        self.reset()
 
     def reset(self):
-        self.samples = []
+        self.samples = deque()  # (t, value, tag)
+        self.in_order = True  # the samples' times are finite and non-decreasing
 
     def add(self, t, value, tag):
         if not math.isfinite(value):
             return
-        self.samples = [s for s in self.samples if s[0] >= t - self.window and s[1] > value]
-        self.samples.append((t, value, tag))
+        start = t - self.window
+        samples = self.samples
+        if self.in_order and math.isfinite(start):
+            while samples and samples[0][0] < start:
+                samples.popleft()
+            while samples and samples[-1][1] <= value:
+                samples.pop()
+            samples.append((t, value, tag))
+            if len(samples) > 1 and samples[-2][0] > t:
+                self.in_order = False
+        else:
+            samples = deque(s for s in samples if s[0] >= start and s[1] > value)
+            samples.append((t, value, tag))
+            self._keep(samples)
 
     def peak(self, t):
-        self.samples = [s for s in self.samples if s[0] >= t - self.window]
-        return self.samples[0] if self.samples else None
+        start = t - self.window
+        samples = self.samples
+        if self.in_order and math.isfinite(start):
+            while samples and samples[0][0] < start:
+                samples.popleft()
+        else:
+            samples = deque(s for s in samples if s[0] >= start)
+            self._keep(samples)
+        return samples[0] if samples else None
+
+    def _keep(self, samples):
+        self.samples = samples
+        self.in_order = (all(math.isfinite(s[0]) for s in samples)
+                         and all(a[0] <= b[0] for a, b in itertools.pairwise(samples)))
