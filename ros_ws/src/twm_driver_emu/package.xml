@@ -7,9 +7,10 @@
   <maintainer email="twm-emu@example.invalid">twm-emu team</maintainer>
   <license>TBD</license>
 
-  <!-- driver logic -->
+  <!-- driver logic (its codes are read from twm_msgs' interface files, found through the ament index) -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>ament_index_python</exec_depend>
 
   <!-- the rclpy node (twm_driver_emu.node) -->
   <exec_depend>rclpy</exec_depend>
@@ -22,7 +23,6 @@
   <test_depend>python3-pytest</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <test_depend>python3-catkin-pkg</test_depend>
-  <test_depend>ament_index_python</test_depend>
 
   <export>
     <build_type>ament_python</build_type>

@@ -12,6 +12,8 @@ import pytest
 from driver_plant_double import PlantDouble, run
 
 from twm_driver_emu.driver import (
+    FAULT_NAMES,
+    STATE_NAMES,
     Command,
     Driver,
     Fault,
@@ -21,8 +23,10 @@ from twm_driver_emu.driver import (
     State,
     TrackingMode,
     available_presets,
+    fault_names,
     load_config,
 )
+from twm_driver_emu.driver.constants import interface_constants
 from twm_driver_emu.driver.signals import PI, DecayingPeak, Encoder, clamp, rate_limit, wrap
 
 CFG = load_config("usr60")
@@ -80,6 +84,25 @@ def test_overrides_by_dotted_name_and_unknown_keys_are_refused():
         CFG.with_overrides({"frequency.start_hz": 50000.0})  # outside the band
     with pytest.raises(KeyError):
         load_config("usr60", rotor="0.2")
+
+
+# -- codes ----------------------------------------------------------------------------------------------------
+
+
+def test_codes_are_the_twm_msgs_constants_and_name_what_users_see():
+    # state_name and active_faults as the package README documents them
+    assert [(s.value, STATE_NAMES[s]) for s in State] == list(enumerate(
+        ["disabled", "sweeping", "tracking", "reversing", "pullout_recovery", "derated", "fault", "timeout"]))
+    assert [(int(f), name) for f, name in FAULT_NAMES.items()] == [
+        (1, "sensor_disconnected"), (2, "sensor_noisy"), (4, "supply_sag"), (8, "phase_lost"), (16, "amplifier"),
+        (32, "over_temperature"), (64, "stall"), (128, "pullout")]
+    assert fault_names(Fault.STALL | Fault.SENSOR_DISCONNECTED) == ["sensor_disconnected", "stall"]
+    assert fault_names(0) == []
+    assert [m.name for m in TrackingMode] == ["AMPLITUDE_HOLD", "PHASE_LOCK", "FIXED_FREQUENCY"]
+    assert [m.name for m in SpeedMode] == ["OPEN_LOOP", "VIA_FREQUENCY", "VIA_PHASE", "VIA_AMPLITUDE"]
+    status = interface_constants("msg/DriverStatus.msg")
+    assert {f"STATE_{s.name}": s.value for s in State}.items() <= status.items()
+    assert interface_constants("srv/InjectFault.srv") == {i.name: i.value for i in Injection}  # the request's only
 
 
 # -- signal blocks --------------------------------------------------------------------------------------------
