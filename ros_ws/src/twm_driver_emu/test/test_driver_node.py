@@ -171,11 +171,11 @@ def test_the_update_waits_for_the_upstream_command(harness):
     while time.monotonic() < deadline:
         harness.executor.spin_once(timeout_sec=0.01)
     assert len(harness.drive) == n
-    assert harness.driver.gate.waiting_for() == ["driver_command", "temperature"]  # encoder off: not waited for
+    assert harness.driver.runtime.gate.waiting_for() == ["driver_command", "temperature"]  # encoder off: not waited for
     temp = Temperature(temperature=22.0)
     temp.header.stamp = fb.header.stamp
     harness.pub_temp.publish(temp)
-    harness.spin_until(lambda: harness.driver.gate.waiting_for() == ["driver_command"], "the temperature")
+    harness.spin_until(lambda: harness.driver.runtime.gate.waiting_for() == ["driver_command"], "the temperature")
     assert len(harness.drive) == n
     harness.publish_command(harness.t + DT)
     harness.spin_until(lambda: len(harness.drive) > n, "the DriveCommand after the command")
@@ -209,7 +209,7 @@ def test_parameters_override_the_configuration_at_start_and_at_run_time():
         req = SetParameters.Request(parameters=[Parameter("tracking.amplitude_gain_hz_per_s", value=1000.0)
                                                 .to_parameter_msg()])
         assert h.call(h.set_params, req).results[0].successful
-        assert h.driver.driver.cfg.tracking.amplitude_gain_hz_per_s == 1000.0
+        assert h.driver.runtime.driver.cfg.tracking.amplitude_gain_hz_per_s == 1000.0
         bad = SetParameters.Request(parameters=[Parameter("frequency.start_hz", value=99000.0).to_parameter_msg()])
         result = h.call(h.set_params, bad).results[0]
         assert not result.successful and "band" in result.reason
@@ -231,7 +231,7 @@ def test_speed_loop_with_the_encoder_over_the_graph():
 
 def test_command_timeout_in_simulated_time(harness):
     harness.run(2.0)
-    harness.driver.gate.sync = False  # no upstream any more: the model steps on its own
+    harness.driver.runtime.set_sync(False)  # no upstream any more: the model steps on its own
     for _ in range(60):
         d, s = harness.step(publish_command=False)
     assert s.state == DriverStatus.STATE_TIMEOUT and not d.enable
