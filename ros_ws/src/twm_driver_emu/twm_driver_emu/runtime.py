@@ -158,17 +158,19 @@ class DriverRuntime:
 
     def _update(self, fb):
         t = fb.t
-        keep = []
-        for sample in self._encoder_samples:
-            if sample[0] <= t:
-                self.driver.encoder_sample(*sample)
-            else:
-                keep.append(sample)
-        self._encoder_samples = keep
-        due = [s for s in self._temperature_samples if s[0] <= t]
-        if due:
-            self.driver.temperature_sample(*due[-1])
-        self._temperature_samples = [s for s in self._temperature_samples if s[0] > t]
+        if self._encoder_samples:
+            keep = []
+            for sample in self._encoder_samples:
+                if sample[0] <= t:
+                    self.driver.encoder_sample(*sample)
+                else:
+                    keep.append(sample)
+            self._encoder_samples = keep
+        if self._temperature_samples:
+            due = [s for s in self._temperature_samples if s[0] <= t]
+            if due:
+                self.driver.temperature_sample(*due[-1])
+            self._temperature_samples = [s for s in self._temperature_samples if s[0] > t]
         applied, status = self.driver.update(fb)
         self.lost = False
         self._last = Update(t, applied, status, self._diagnostics_due(status))
