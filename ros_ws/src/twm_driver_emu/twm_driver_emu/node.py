@@ -29,7 +29,7 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState, Temperature
 
 from twm_driver_emu.driver import Command, Feedback, load_config
-from twm_driver_emu.runtime import DriverRuntime, diagnostic_values
+from twm_driver_emu.runtime import DriverRuntime, diagnostic_values, value_text
 from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback
 from twm_msgs.srv import InjectFault
 
@@ -51,6 +51,8 @@ STATUS_FLOATS = (
     "sensor_amplitude_target", "sensor_amplitude", "sensor_phase", "resonance_estimate", "frequency_floor",
     "supply_voltage", "supply_current", "motor_temperature",
 )  # fmt: skip
+#: The diagnostics value text under the name twm_tools.engine imports (runtime.value_text is the definition).
+_value_text = value_text
 
 
 def stamp_seconds(stamp):
