@@ -12,6 +12,8 @@ import pytest
 from driver_plant_double import PlantDouble, run
 
 from twm_driver_emu.driver import (
+    FAULT_NAMES,
+    STATE_NAMES,
     Command,
     Driver,
     Fault,
@@ -21,9 +23,11 @@ from twm_driver_emu.driver import (
     State,
     TrackingMode,
     available_presets,
+    fault_names,
     load_config,
 )
-from twm_driver_emu.driver.signals import PI, Encoder, wrap
+from twm_driver_emu.driver.constants import interface_constants
+from twm_driver_emu.driver.signals import PI, DecayingPeak, Encoder, clamp, rate_limit, wrap
 
 CFG = load_config("usr60")
 SPEED = 20.0  # rad/s: a mid-range setpoint, well above the floor on the test double
@@ -82,6 +86,25 @@ def test_overrides_by_dotted_name_and_unknown_keys_are_refused():
         load_config("usr60", rotor="0.2")
 
 
+# -- codes ----------------------------------------------------------------------------------------------------
+
+
+def test_codes_are_the_twm_msgs_constants_and_name_what_users_see():
+    # state_name and active_faults as the package README documents them
+    assert [(s.value, STATE_NAMES[s]) for s in State] == list(enumerate(
+        ["disabled", "sweeping", "tracking", "reversing", "pullout_recovery", "derated", "fault", "timeout"]))
+    assert [(int(f), name) for f, name in FAULT_NAMES.items()] == [
+        (1, "sensor_disconnected"), (2, "sensor_noisy"), (4, "supply_sag"), (8, "phase_lost"), (16, "amplifier"),
+        (32, "over_temperature"), (64, "stall"), (128, "pullout")]
+    assert fault_names(Fault.STALL | Fault.SENSOR_DISCONNECTED) == ["sensor_disconnected", "stall"]
+    assert fault_names(0) == []
+    assert [m.name for m in TrackingMode] == ["AMPLITUDE_HOLD", "PHASE_LOCK", "FIXED_FREQUENCY"]
+    assert [m.name for m in SpeedMode] == ["OPEN_LOOP", "VIA_FREQUENCY", "VIA_PHASE", "VIA_AMPLITUDE"]
+    status = interface_constants("msg/DriverStatus.msg")
+    assert {f"STATE_{s.name}": s.value for s in State}.items() <= status.items()
+    assert interface_constants("srv/InjectFault.srv") == {i.name: i.value for i in Injection}  # the request's only
+
+
 # -- signal blocks --------------------------------------------------------------------------------------------
 
 
@@ -101,6 +124,34 @@ def test_pi_is_bumpless_and_does_not_wind_up():
         assert pi.update(100.0, 0.01) == 5.0
     assert pi.integral <= 5.0
     assert pi.update(-1.0, 0.01) < 5.0  # comes off the limit at once
+
+
+def test_decaying_peak_is_the_largest_sample_within_its_window_whatever_the_order():
+    # against the plain definition: samples in time order, late ones, repeated stamps and values, NaN, inf
+    rng = np.random.default_rng(1)
+    peak = DecayingPeak(0.05)
+    kept = []
+    for k in range(5000):
+        late = k % 400 > 300 and rng.random() < 0.3
+        t = 0.01 * k + (rng.choice([-0.04, -0.02, -0.01, 0.0, math.nan, math.inf]) if late else 0.0)
+        value = rng.choice([rng.integers(0, 4) / 4.0, 1.0 - 1e-4 * k, math.nan])
+        if math.isfinite(value):
+            kept = [s for s in kept if s[0] >= t - 0.05 and s[1] > value] + [(t, value, k)]
+        peak.add(t, value, k)
+        assert list(peak.samples) == kept
+        if k % 3:  # the driver asks for the peak after each sample; others may not
+            kept = [s for s in kept if s[0] >= t - 0.05]
+            assert peak.peak(t) == (kept[0] if kept else None)
+            assert list(peak.samples) == kept
+
+
+def test_clamp_and_rate_limit_are_min_max_in_every_case():
+    values = [-1.0, -0.0, 0.0, 0.5, 2.0, math.nan, math.inf, -math.inf]
+    for x in values:
+        for lo in values:
+            for hi in values:
+                assert repr(clamp(x, lo, hi)) == repr(min(max(x, lo), hi))
+                assert repr(rate_limit(x, lo, hi, 0.1)) == repr(min(max(lo, x - hi * 0.1), x + hi * 0.1))
 
 
 def test_wrap():
