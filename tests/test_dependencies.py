@@ -32,6 +32,8 @@ ROSDEP_KEYS = {
     "rosbags": "python3-rosbags-pip",
     "rerun": "python3-rerun-sdk-pip",
     "hypothesis": "python3-hypothesis",
+    "zstandard": "python3-zstandard",
+    "lz4": "python3-lz4",
     "pyarrow": "python3-pyarrow-pip",
     "dask": "python3-dask",
     "distributed": "python3-distributed",

@@ -18,7 +18,6 @@ Interfaces (see the package README for the whole list of parameters):
 * srv ``inject_fault`` (twm_msgs/InjectFault).
 """
 
-import math
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -28,35 +27,16 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState, Temperature
 
-from twm_driver_emu.driver import Command, Feedback, load_config
-from twm_driver_emu.runtime import DriverRuntime, diagnostic_values, value_text
+from twm_driver_emu import outputs
+from twm_driver_emu.driver import Command, Feedback
+from twm_driver_emu.runtime import NODE_PARAMETERS, check_durations, from_parameters, node_parameters
+from twm_driver_emu.runtime import stamp_seconds as runtime_stamp_seconds
 from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback
 from twm_msgs.srv import InjectFault
 
-NODE_PARAMETERS = {
-    # name: (default, description, read_only)
-    "preset": ("usr60", "motor preset: selects twm_driver_emu/config/<preset>.yaml", True),
-    "rotor": ("", "rotor of the preset (lowest stable frequency, calibration); empty: the file's default", True),
-    "encoder": (False, "use the encoder input (joint_states position): speed loops, encoder stall detection", False),
-    "joint_name": ("", "joint of joint_states that is the encoder shaft; empty: the first joint", False),
-    "command_timeout": (0.5, "output off (TIMEOUT) without a DriverCommand for this long [s]; 0: no watchdog", False),
-    "command_sync": (True, "with use_sim_time: wait for a DriverCommand stamped >= t before each update", False),
-    "command_sync_timeout": (5.0, "stop waiting for the upstream after this long [s, wall clock]", False),
-    "feedback_timeout": (0.5, "output off and FAULT without ElectricalFeedback for this long [s]", False),
-    "noise_seed": (0, "seed of the injected sensor noise", True),
-    "diagnostics_period": (1.0, "period of /diagnostics between events [s of feedback time]", False),
-}
-STATUS_FLOATS = (
-    "frequency", "amplitude_a", "amplitude_b", "phase_b", "speed_setpoint", "speed_measured",
-    "sensor_amplitude_target", "sensor_amplitude", "sensor_phase", "resonance_estimate", "frequency_floor",
-    "supply_voltage", "supply_current", "motor_temperature",
-)  # fmt: skip
-#: The diagnostics value text under the name twm_tools.engine imports (runtime.value_text is the definition).
-_value_text = value_text
-
 
 def stamp_seconds(stamp):
-    return stamp.sec + 1e-9 * stamp.nanosec
+    return runtime_stamp_seconds(stamp.sec, stamp.nanosec)
 
 
 class DriverNode(Node):
@@ -67,18 +47,14 @@ class DriverNode(Node):
         for name, (default, text, read_only) in NODE_PARAMETERS.items():
             self.declare_parameter(name, default, ParameterDescriptor(description=text, read_only=read_only))
         preset = self.get_parameter("preset").value
-        rotor = self.get_parameter("rotor").value
-        base = load_config(preset, rotor)
+        p = {name: self.get_parameter(name).value for name in NODE_PARAMETERS}
+        _, base = node_parameters(p)
         self._config_keys = list(base.flat())
         for key, default in base.flat().items():
             self.declare_parameter(key, default, ParameterDescriptor(description=f"driver setting {key}"))
-        overrides = {k: self.get_parameter(k).value for k in self._config_keys}
-        self.config = base.with_overrides(overrides)
-        p = {name: self.get_parameter(name).value for name in NODE_PARAMETERS}
         self.sim_time = bool(self.get_parameter("use_sim_time").value)
-        self.runtime = DriverRuntime(self.config, encoder=p["encoder"], command_timeout=p["command_timeout"],
-                                     seed=p["noise_seed"], sync=self.sim_time and p["command_sync"],
-                                     diagnostics_period=p["diagnostics_period"])
+        self.runtime, self.config = from_parameters(
+            {**p, **{k: self.get_parameter(k).value for k in self._config_keys}}, sim_time=self.sim_time)
         self.add_on_set_parameters_callback(self._check_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
 
@@ -114,10 +90,9 @@ class DriverNode(Node):
                 self.config.with_overrides(overrides)
         except (KeyError, TypeError, ValueError) as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        for pr in params:
-            if pr.name in ("command_timeout", "command_sync_timeout", "feedback_timeout", "diagnostics_period"):
-                if not (isinstance(pr.value, float) and math.isfinite(pr.value) and pr.value >= 0.0):
-                    return SetParametersResult(successful=False, reason=f"{pr.name} must be a float >= 0")
+        reason = check_durations({pr.name: pr.value for pr in params})
+        if reason:
+            return SetParametersResult(successful=False, reason=reason)
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, params):
@@ -125,15 +100,7 @@ class DriverNode(Node):
         if overrides:
             self.config = self.config.with_overrides(overrides)
             self.runtime.set_config(self.config)
-        for pr in params:
-            if pr.name == "encoder":
-                self.runtime.set_encoder(pr.value)
-            elif pr.name == "command_timeout":
-                self.runtime.set_command_timeout(pr.value)
-            elif pr.name == "command_sync":
-                self.runtime.set_sync(self.sim_time and bool(pr.value))
-            elif pr.name == "diagnostics_period":
-                self.runtime.set_diagnostics_period(pr.value)
+        self.runtime.set_parameters({pr.name: pr.value for pr in params}, sim_time=self.sim_time)
 
     # -- inputs ---------------------------------------------------------------------------------------------
 
@@ -214,22 +181,16 @@ class DriverNode(Node):
         return self._feedback_stamps[t]
 
     def _publish(self, update, stamp):
-        out, status = update.applied, update.status
-        cmd = DriveCommand(enable=bool(out.enable), amplitude_a=float(out.amplitude_a),
-                           amplitude_b=float(out.amplitude_b), frequency=float(out.frequency),
-                           phase_b=float(out.phase_b))
+        cmd = DriveCommand(**outputs.drive_command(update.applied))
         cmd.header.stamp = stamp
         self.pub_drive.publish(cmd)
-        st = DriverStatus(state=int(status.state), state_name=status.state_name,
-                          tracking_mode=int(status.tracking_mode), speed_mode=int(status.speed_mode),
-                          fault_flags=int(status.fault_flags), active_faults=list(status.active_faults),
-                          **{name: float(getattr(status, name)) for name in STATUS_FLOATS})
+        st = DriverStatus(**outputs.driver_status(update.status))
         st.header.stamp = stamp
         self.pub_status.publish(st)
         if update.diagnostics:
-            ds = DiagnosticStatus(level=bytes([status.level]), name=f"{self.get_name()}: driver",
-                                  message=status.message, hardware_id=f"{self.config.preset}-driver-emu",
-                                  values=[KeyValue(key=k, value=v) for k, v in diagnostic_values(status).items()])
+            d = outputs.diagnostic_status(update.status, self.get_name(), self.config.preset)
+            ds = DiagnosticStatus(level=d["level"], name=d["name"], message=d["message"], hardware_id=d["hardware_id"],
+                                  values=[KeyValue(key=k, value=v) for k, v in d["values"]])
             arr = DiagnosticArray(status=[ds])
             arr.header.stamp = stamp
             self.pub_diag.publish(arr)

@@ -22,11 +22,53 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-from twm_driver_emu.driver import Applied, Driver, Status
+from twm_driver_emu.driver import Applied, Driver, Status, load_config
 from twm_driver_emu.lockstep import LockstepGate
 
 #: The auxiliary inputs, by the names the lockstep gate and ``feedback(expect_aux=...)`` use.
 AUX_INPUTS = ("encoder", "temperature")
+#: The driver node's own parameters: name -> (default, description, read only). The settings of its
+#: configuration file are parameters too, named ``section.key`` (:meth:`DriverConfig.flat`).
+NODE_PARAMETERS = {
+    "preset": ("usr60", "motor preset: selects twm_driver_emu/config/<preset>.yaml", True),
+    "rotor": ("", "rotor of the preset (lowest stable frequency, calibration); empty: the file's default", True),
+    "encoder": (False, "use the encoder input (joint_states position): speed loops, encoder stall detection", False),
+    "joint_name": ("", "joint of joint_states that is the encoder shaft; empty: the first joint", False),
+    "command_timeout": (0.5, "output off (TIMEOUT) without a DriverCommand for this long [s]; 0: no watchdog", False),
+    "command_sync": (True, "with use_sim_time: wait for a DriverCommand stamped >= t before each update", False),
+    "command_sync_timeout": (5.0, "stop waiting for the upstream after this long [s, wall clock]", False),
+    "feedback_timeout": (0.5, "output off and FAULT without ElectricalFeedback for this long [s]", False),
+    "noise_seed": (0, "seed of the injected sensor noise", True),
+    "diagnostics_period": (1.0, "period of /diagnostics between events [s of feedback time]", False),
+}
+#: Node parameters that must be a float >= 0 [s].
+DURATIONS = ("command_timeout", "command_sync_timeout", "feedback_timeout", "diagnostics_period")
+
+
+def stamp_seconds(sec, nanosec):
+    """A header stamp in seconds, as the driver reads every stamp (``sec + 1e-9 nanosec``)."""
+    return sec + 1e-9 * nanosec
+
+
+def node_parameters(params):
+    """(node parameters with their defaults, the configuration they and the ``section.key`` settings in
+    ``params`` select). Raises KeyError/TypeError/ValueError naming a bad name or value."""
+    node = {name: params.get(name, default) for name, (default, _, _) in NODE_PARAMETERS.items()}
+    base = load_config(node["preset"], node["rotor"])
+    settings = {k: v for k, v in params.items() if k not in NODE_PARAMETERS and k != "use_sim_time"}
+    unknown = sorted(set(settings) - set(base.flat()))
+    if unknown:
+        raise KeyError(f"unknown driver parameter(s) {', '.join(unknown)}")
+    return node, base.with_overrides(settings)
+
+
+def check_durations(values):
+    """The reason a change of node parameters is refused, or None."""
+    for name in DURATIONS:
+        if name in values and not (isinstance(values[name], float) and math.isfinite(values[name])
+                                   and values[name] >= 0.0):
+            return f"{name} must be a float >= 0"
+    return None
 
 
 @dataclass(frozen=True)
@@ -147,6 +189,19 @@ class DriverRuntime:
     def set_diagnostics_period(self, seconds):
         self.diagnostics_period = float(seconds)
 
+    def set_parameters(self, values, sim_time=True):
+        """Apply changed node parameters (``encoder``, ``command_timeout``, ``command_sync`` — effective with
+        ``sim_time`` —, ``diagnostics_period``; the others are the caller's)."""
+        for name, value in values.items():
+            if name == "encoder":
+                self.set_encoder(value)
+            elif name == "command_timeout":
+                self.set_command_timeout(value)
+            elif name == "command_sync":
+                self.set_sync(sim_time and bool(value))
+            elif name == "diagnostics_period":
+                self.set_diagnostics_period(value)
+
     def inject(self, kind, active, magnitude):
         """An InjectFault request; returns (success, message)."""
         return self.driver.inject(kind, active, magnitude)
@@ -183,6 +238,16 @@ class DriverRuntime:
             self._last_diagnostics = (key, status.t)
             return True
         return False
+
+
+def from_parameters(params, sim_time=True):
+    """(:class:`DriverRuntime`, its DriverConfig) for parameter values ``params`` (missing ones: the defaults),
+    as the node builds them; ``sim_time``: the node's use_sim_time (lockstep needs it and ``command_sync``)."""
+    node, config = node_parameters(params)
+    runtime = DriverRuntime(config, encoder=node["encoder"], command_timeout=node["command_timeout"],
+                            seed=node["noise_seed"], sync=sim_time and node["command_sync"],
+                            diagnostics_period=node["diagnostics_period"])
+    return runtime, config
 
 
 def value_text(value):

@@ -24,11 +24,13 @@ from types import SimpleNamespace
 
 import yaml
 
-from twm_driver_emu.driver import Command, Driver, Feedback, load_config
-from twm_driver_emu.lockstep import LockstepGate
-from twm_driver_emu.node import NODE_PARAMETERS, _value_text
+from twm_driver_emu import outputs as driver_outputs
+from twm_driver_emu.driver import Command, Feedback
+from twm_driver_emu.runtime import AUX_INPUTS, NODE_PARAMETERS, check_durations
+from twm_driver_emu.runtime import from_parameters as driver_runtime
 from twm_model import outputs
-from twm_model.runtime import PARAMETERS, check_parameters, from_parameters
+from twm_model.runtime import PARAMETERS, check_parameters
+from twm_model.runtime import from_parameters as motor_runtime
 from twm_tools import cdr
 from twm_tools.bag_writer import BagWriter
 from twm_tools.scenario import (
@@ -49,93 +51,10 @@ TOPICS = {**RECORDED_TOPICS, "/twm/driver_command": "twm_msgs/msg/DriverCommand"
 DRIVER_NODE_NAME = "twm_driver"
 NO_HARMONICS = {"harmonic_orders": [], "harmonic_amplitude_a": [], "harmonic_phase_a": [], "harmonic_amplitude_b": [],
                 "harmonic_phase_b": []}
-STATUS_FLOATS = ("frequency", "amplitude_a", "amplitude_b", "phase_b", "speed_setpoint", "speed_measured",
-                 "sensor_amplitude_target", "sensor_amplitude", "sensor_phase", "resonance_estimate",
-                 "frequency_floor", "supply_voltage", "supply_current", "motor_temperature")
 
 
 def _stamp(t_ns):
     return {"sec": t_ns // 1_000_000_000, "nanosec": t_ns % 1_000_000_000}
-
-
-class _DriverSide:
-    """The driver node's logic between its messages, as the node runs it in a lockstep run."""
-
-    def __init__(self, params):
-        params = dict(params)
-        node = {name: params.pop(name, default) for name, (default, _, _) in NODE_PARAMETERS.items()}
-        base = load_config(node["preset"], node["rotor"])
-        unknown = sorted(set(params) - set(base.flat()) - {"use_sim_time", "command_sync"})
-        if unknown:
-            raise RunError(f"unknown driver parameter(s) {', '.join(unknown)}")
-        self.config = base.with_overrides({k: v for k, v in params.items() if k in base.flat()})
-        self.node = node
-        self.driver = Driver(self.config, encoder=node["encoder"], command_timeout=node["command_timeout"],
-                             seed=node["noise_seed"])
-        self.gate = LockstepGate(True, aux_names=("encoder", "temperature"))
-        self.encoder_buffer, self.temperature_buffer = [], []
-        self.last_diag = None
-
-    def set_parameters(self, values, where):
-        keys = set(self.config.flat())
-        try:
-            self.config = self.config.with_overrides({k: v for k, v in values.items() if k in keys})
-        except (KeyError, TypeError, ValueError) as exc:
-            raise RunError(f"{where}: rejected: {exc}") from None
-        self.driver.apply_config(self.config)
-        for name, value in values.items():
-            if name in keys:
-                continue
-            if name not in NODE_PARAMETERS or NODE_PARAMETERS[name][2]:
-                raise RunError(f"{where}: rejected: {name} is not a settable driver parameter")
-            self.node[name] = value
-            if name == "encoder":
-                self.driver.encoder_enabled = bool(value)
-            elif name == "command_timeout":
-                self.driver.command_timeout = float(value)
-
-    def command(self, t, fields):
-        self.driver.command(Command(t=t, **fields))
-        return self._process(self.gate.offer_command(t))
-
-    def temperature(self, t, celsius):
-        self.temperature_buffer.append((t, celsius))
-        return self._process(self.gate.offer_aux("temperature", t))
-
-    def encoder(self, t, position):
-        if not self.driver.encoder_enabled:
-            return []
-        self.encoder_buffer.append((t, position))
-        return self._process(self.gate.offer_aux("encoder", t))
-
-    def feedback(self, t, terminals):
-        if self.gate.last_t is None:
-            self.gate.expect(["temperature"] + (["encoder"] if self.driver.encoder_enabled else []))
-        return self._process(self.gate.offer_feedback(t, (t, terminals)))
-
-    def _process(self, ready):
-        return [self._update(*payload) for payload in ready]
-
-    def _update(self, t, terminals):
-        keep = []
-        for ts, pos in self.encoder_buffer:
-            if ts <= t:
-                self.driver.encoder_sample(ts, pos)
-            else:
-                keep.append((ts, pos))
-        self.encoder_buffer = keep
-        older = [s for s in self.temperature_buffer if s[0] <= t]
-        if older:
-            self.driver.temperature_sample(*older[-1])
-        self.temperature_buffer = [s for s in self.temperature_buffer if s[0] > t]
-        applied, status = self.driver.update(Feedback(t=t, **terminals))
-        key = (status.state, status.fault_flags, status.level, tuple(n.split(":")[0] for n in status.notes))
-        period = self.node["diagnostics_period"]
-        due = (self.last_diag is None or key != self.last_diag[0]
-               or (period > 0.0 and status.t - self.last_diag[1] >= period - 1e-9))
-        if due:
-            self.last_diag = (key, status.t)
-        return applied, status, due
 
 
 @dataclass
@@ -163,11 +82,13 @@ class Plant:
     def __init__(self, model_params, driver_params):
         model_params = {k: v for k, v in model_params.items() if k not in ("mode", "step_sync")}
         try:
-            self.motor = from_parameters({**model_params, "mode": "stepping"})
+            self.motor = motor_runtime({**model_params, "mode": "stepping"})
         except ValueError as exc:
             raise RunError(f"model: {exc}") from None
-        self.driver = _DriverSide({k: v for k, v in driver_params.items() if k not in ("use_sim_time",
-                                                                                     "command_sync")})
+        try:
+            self.driver, self.config = driver_runtime({k: v for k, v in driver_params.items() if k != "use_sim_time"})
+        except (KeyError, TypeError, ValueError) as exc:
+            raise RunError(f"driver: {exc}") from None
         self.parameters = {name: model_params.get(name, default) for name, (default, _) in PARAMETERS.items()}
         self.load = start_load(model_params)
         self.period_ns = self.motor.period_ns
@@ -198,7 +119,8 @@ class Plant:
     def feed(self, tick):
         """The driver's inputs from the motor's outputs at the tick (feedback, temperature, encoder)."""
         feedback, temperature = tick.messages[1][1], tick.messages[3][1]
-        tick.updates += self.driver.feedback(tick.t, {k: v for k, v in feedback.items() if k != "header"})
+        fb = Feedback(t=tick.t, **{k: v for k, v in feedback.items() if k != "header"})
+        tick.updates += self.driver.feedback(fb, expect_aux=AUX_INPUTS)  # the model publishes both
         tick.updates += self.driver.temperature(tick.t, temperature["temperature"])
         tick.updates += self.driver.encoder(tick.t, tick.snapshot.position)
 
@@ -206,7 +128,7 @@ class Plant:
         """The upstream's DriverCommand stamped at the tick (``command``: its fields but the header)."""
         tick.messages.append(("/twm/driver_command", {"header": {"stamp": _stamp(tick.t_ns), "frame_id": ""},
                                                       **command}))
-        tick.updates += self.driver.command(tick.t, command)
+        tick.updates += self.driver.command(Command(t=tick.t, **command))
 
     def finish(self, tick):
         """:meth:`answer` then :meth:`advance`."""
@@ -216,18 +138,15 @@ class Plant:
     def answer(self, tick):
         """The driver's updates at the tick (its DriveCommand, DriverStatus, diagnostics) into the motor."""
         header = {"stamp": _stamp(tick.t_ns), "frame_id": ""}
-        for applied, status, diagnostics in tick.updates:
-            drive = {"header": header, "enable": bool(applied.enable), "amplitude_a": float(applied.amplitude_a),
-                     "amplitude_b": float(applied.amplitude_b), "frequency": float(applied.frequency),
-                     "phase_b": float(applied.phase_b), **NO_HARMONICS}
+        for update in tick.updates:
+            drive = {"header": header, **driver_outputs.drive_command(update.applied), **NO_HARMONICS}
             tick.messages.append(("/twm/drive_command", drive))
-            tick.messages.append(("/twm/driver_status", {
-                "header": header, "state": int(status.state), "state_name": status.state_name,
-                "tracking_mode": int(status.tracking_mode), "speed_mode": int(status.speed_mode),
-                **{name: float(getattr(status, name)) for name in STATUS_FLOATS},
-                "fault_flags": int(status.fault_flags), "active_faults": list(status.active_faults)}))
-            if diagnostics:
-                self._driver_diagnostic(tick, status)
+            tick.messages.append(("/twm/driver_status", {"header": header,
+                                                         **driver_outputs.driver_status(update.status)}))
+            if update.diagnostics:
+                d = driver_outputs.diagnostic_status(update.status, DRIVER_NODE_NAME, self.config.preset)
+                d["values"] = [{"key": k, "value": v} for k, v in d["values"]]
+                tick.messages.append(("/diagnostics", {"header": header, "status": [d]}))
             rejected = self.motor.command(tick.t_ns, tick.t_ns, drive["enable"], drive["amplitude_a"],
                                           drive["amplitude_b"], drive["frequency"], drive["phase_b"])
             if rejected:
@@ -264,10 +183,22 @@ class Plant:
         self.parameters.update(values)
 
     def set_driver_parameters(self, values, where="driver parameters"):
-        self.driver.set_parameters(values, where)
+        settings = {k: v for k, v in values.items() if k not in NODE_PARAMETERS}
+        fixed = [k for k in values if k in NODE_PARAMETERS and NODE_PARAMETERS[k][2]]
+        try:
+            reason = f"{fixed[0]} is read-only" if fixed else check_durations(values)
+            if reason is None and settings:
+                self.config = self.config.with_overrides(settings)
+        except (KeyError, TypeError, ValueError) as exc:
+            reason = str(exc)
+        if reason:
+            raise RunError(f"{where}: rejected: {reason}")
+        if settings:
+            self.driver.set_config(self.config)
+        self.driver.set_parameters(values)
 
     def inject(self, kind, active, magnitude=0.0, where="inject_fault"):
-        ok, message = self.driver.driver.inject(int(kind), bool(active), float(magnitude))
+        ok, message = self.driver.inject(int(kind), bool(active), float(magnitude))
         if not ok:
             raise RunError(f"{where}: inject_fault refused: {message}")
 
@@ -280,20 +211,6 @@ class Plant:
         values["values"] = [{"key": k, "value": v} for k, v in values["values"]]
         tick.messages.append(("/diagnostics", {"header": {"stamp": _stamp(tick.t_ns), "frame_id": ""},
                                                "status": [values]}))
-
-    def _driver_diagnostic(self, tick, status):
-        values = {
-            "state": status.state_name, "frequency": status.frequency, "amplitude_a": status.amplitude_a,
-            "amplitude_b": status.amplitude_b, "phase_b": status.phase_b, "frequency_floor": status.frequency_floor,
-            "resonance_estimate": status.resonance_estimate, "sensor_amplitude": status.sensor_amplitude,
-            "sensor_amplitude_target": status.sensor_amplitude_target, "supply_voltage": status.supply_voltage,
-            "supply_current": status.supply_current, "motor_temperature": status.motor_temperature,
-            "active_faults": ",".join(status.active_faults), **status.values,
-        }
-        tick.messages.append(("/diagnostics", {"header": {"stamp": _stamp(tick.t_ns), "frame_id": ""}, "status": [{
-            "level": bytes([status.level]), "name": f"{DRIVER_NODE_NAME}: driver", "message": status.message,
-            "hardware_id": f"{self.driver.config.preset}-driver-emu",
-            "values": [{"key": k, "value": _value_text(v)} for k, v in values.items()]}]}))
 
 
 class Engine:
