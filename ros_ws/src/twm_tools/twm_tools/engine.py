@@ -225,11 +225,18 @@ class Engine:
         Extra start parameters (``twm run --set``), over the scenario's.
     progress : bool
         A progress bar on stderr.
+    record : bool
+        Write the bag (else the run directory holds scenario.yaml and run.yaml only).
+    observers : sequence of callables, optional
+        Each is called with every :class:`Tick` once complete (its messages as field mappings), in order.
     """
 
     mode = "stepping"  # headless lockstep, as a stepping run on the graph
 
-    def __init__(self, scenario: Scenario, *, run_dir=None, model_params=None, driver_params=None, progress=False):
+    def __init__(self, scenario: Scenario, *, run_dir=None, model_params=None, driver_params=None, progress=False,
+                 record=True, observers=()):
+        self.record = record
+        self.observers = tuple(observers)
         self.scenario = scenario
         self.schedule = Schedule(scenario)
         self.run_dir = pathlib.Path(run_dir) if run_dir else default_run_dir(scenario.name)
@@ -251,26 +258,30 @@ class Engine:
         info = {"scenario": self.scenario.name, "source": self.scenario.source, "mode": self.mode, "runner": "engine",
                 "duration_s": self.scenario.duration, "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
                 "model_parameters": self.model_params, "driver_parameters": self.driver_params}
-        self.bag = BagWriter(self.run_dir / "bag", custom_data={
-            "scenario": self.scenario.name, "source": self.scenario.source, "mode": self.mode, "runner": "engine",
-            "preset": str(self.model_params.get("preset")), "model_parameters": json.dumps(self.model_params),
-            "driver_parameters": json.dumps(self.driver_params)})
-        self.encoders = {}
-        for topic, type_name in TOPICS.items():
-            self.bag.add_topic(topic, type_name)
-            self.encoders[topic] = cdr.encoder(type_name)
+        self.bag = None
+        if self.record:
+            self.bag = BagWriter(self.run_dir / "bag", custom_data={
+                "scenario": self.scenario.name, "source": self.scenario.source, "mode": self.mode,
+                "runner": "engine", "preset": str(self.model_params.get("preset")),
+                "model_parameters": json.dumps(self.model_params), "driver_parameters": json.dumps(self.driver_params)})
+            self.encoders = {}
+            for topic, type_name in TOPICS.items():
+                self.bag.add_topic(topic, type_name)
+                self.encoders[topic] = cdr.encoder(type_name)
         ticks = 0
         try:
             ticks = self._loop()
         finally:
-            self.bag.close()
+            if self.bag is not None:
+                self.bag.close()
         wall = time.monotonic() - wall_start
-        info.update(wall_time_s=round(wall, 3), ticks=ticks, messages=self.bag.message_count,
+        messages = self.bag.message_count if self.bag is not None else 0
+        info.update(wall_time_s=round(wall, 3), ticks=ticks, messages=messages,
                     timings_s={k: round(v, 3) for k, v in self.timings.items()},
                     finished=time.strftime("%Y-%m-%dT%H:%M:%S"))
         (self.run_dir / "run.yaml").write_text(yaml.safe_dump(info, sort_keys=False))
-        return RunResult(self.run_dir, self.run_dir / "bag", self.scenario.name, self.mode,
-                         ticks and (ticks - 1) * self.plant.period_ns * 1e-9, wall, ticks, self.bag.message_count, -1)
+        return RunResult(self.run_dir, self.run_dir / "bag" if self.record else None, self.scenario.name, self.mode,
+                         ticks and (ticks - 1) * self.plant.period_ns * 1e-9, wall, ticks, messages, -1)
 
     def _loop(self):
         plant, schedule = self.plant, self.schedule
@@ -295,8 +306,11 @@ class Engine:
                 if k < n:
                     plant.advance(tick)
                 c3 = clock()
-                for topic, values in tick.messages:
-                    self.bag.write(topic, self.encoders[topic](values), t_ns)
+                if self.bag is not None:
+                    for topic, values in tick.messages:
+                        self.bag.write(topic, self.encoders[topic](values), t_ns)
+                for observe in self.observers:
+                    observe(tick)
                 c4 = clock()
                 self.timings["physics"] += c1 - c0 + c3 - c2
                 self.timings["driver"] += c2 - c1
@@ -305,8 +319,9 @@ class Engine:
                     bar.n = round(t_ns / 1e9, 2)
                     bar.refresh()
             end = n * plant.period_ns
-            self.bag.write(EVENT_TOPIC, self.encoders[EVENT_TOPIC]({"data": json.dumps(
-                {"t": end / 1e9, "kind": "end", "args": {}, "text": f"end: t={end / 1e9:g} s"})}), end)
+            if self.bag is not None:
+                self.bag.write(EVENT_TOPIC, self.encoders[EVENT_TOPIC]({"data": json.dumps(
+                    {"t": end / 1e9, "kind": "end", "args": {}, "text": f"end: t={end / 1e9:g} s"})}), end)
         finally:
             bar.n = round(self.scenario.duration, 2)
             bar.close()
