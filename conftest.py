@@ -16,37 +16,11 @@ The temporary directory is removed after a passing run and kept (its path printe
 With ``TWM_FORBID_SKIPS=1`` (set by ``make test``) a run that skipped any test fails.
 """
 
-import errno
-import fcntl
 import os
 import shutil
 import tempfile
 
-DOMAIN_MIN, DOMAIN_MAX = 1, 100  # 0 is everybody's default; <= 101 keeps DDS ports valid on Linux
-LOCK_DIR = tempfile.gettempdir()
-
 _state = {}
-
-
-def domain_lock_path(domain_id):
-    return os.path.join(LOCK_DIR, f"twm-emu-ros-domain-{domain_id}.lock")
-
-
-def acquire_domain(start):
-    """Lock the first free domain id at or after ``start`` (wrapping); return (id, open lock file)."""
-    span = DOMAIN_MAX - DOMAIN_MIN + 1
-    for k in range(span):
-        domain_id = DOMAIN_MIN + (start - DOMAIN_MIN + k) % span
-        fh = open(domain_lock_path(domain_id), "a")  # held open for the whole run
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError as exc:
-            fh.close()
-            if exc.errno in (errno.EAGAIN, errno.EACCES):
-                continue
-            raise
-        return domain_id, fh
-    raise RuntimeError(f"all ROS domain ids {DOMAIN_MIN}..{DOMAIN_MAX} are held by other test runs")
 
 
 def pytest_configure(config):
@@ -56,7 +30,10 @@ def pytest_configure(config):
     if forced:
         domain_id, lock = int(forced), None
     else:
-        domain_id, lock = acquire_domain(DOMAIN_MIN + os.getpid() % (DOMAIN_MAX - DOMAIN_MIN + 1))
+        from twm_tools.graph import DomainLock
+
+        lock = DomainLock(os.getpid())
+        domain_id = lock.domain_id
     # Operating-point maps are slow to build and keyed by content: the user's cache, found before HOME moves
     from twm_model.physics.realtime.map_cache import cache_dir
 
@@ -111,4 +88,4 @@ def pytest_unconfigure(config):
             shutil.rmtree(tmp, ignore_errors=True)
     lock = _state.pop("lock", None)
     if lock is not None:
-        lock.close()
+        lock.release()

@@ -21,27 +21,21 @@ runner's DriverCommands and load torques, and the scenario events on ``/twm/scen
 from __future__ import annotations
 
 import dataclasses
-import errno
-import fcntl
 import json
-import os
 import pathlib
-import shutil
 import signal
-import subprocess
 import sys
-import tempfile
 import time
 
 import yaml
 
+from twm_tools.graph import NAMESPACE, Graph, GraphError
 from twm_tools.scenario import FAULTS, LOAD_FIELDS, Scenario, Schedule, run_parameters, start_load
 
 MODEL_EXECUTABLE = ("twm_model", "twm_model")  # (executable, package)
 DRIVER_EXECUTABLE = ("twm_driver", "twm_driver_emu")
-NAMESPACE = "/twm"
-MODEL_NODE = "/twm/twm_model"
-DRIVER_NODE = "/twm/twm_driver"
+MODEL_NODE = f"{NAMESPACE}/twm_model"
+DRIVER_NODE = f"{NAMESPACE}/twm_driver"
 EVENT_TOPIC = "/twm/scenario/event"
 
 # what the nodes publish and the recorder records (the runner's own publications are written directly)
@@ -58,7 +52,6 @@ MODEL_OUTPUTS = ["/twm/motor_state", "/twm/electrical_feedback", "/twm/joint_sta
 DRIVER_OUTPUTS = ["/twm/drive_command", "/twm/driver_status"]
 
 SYNC_TIMEOUT = 120.0  # [s, wall] the nodes wait for their upstream in stepping runs
-DOMAIN_MIN, DOMAIN_MAX = 1, 100  # shared with the test suite's conftest.py: the same lock files
 
 
 class RunError(RuntimeError):
@@ -76,88 +69,6 @@ class RunResult:
     ticks: int
     messages: int
     domain_id: int
-
-
-def find_executable(name: str, package: str) -> str:
-    """A node executable: next to this Python (venv), in <prefix>/lib/<package> (colcon), or on PATH."""
-    candidates = [shutil.which(name, path=os.path.dirname(sys.executable))]
-    try:
-        from ament_index_python.packages import get_package_prefix
-
-        candidates.append(shutil.which(name, path=os.path.join(get_package_prefix(package), "lib", package)))
-    except Exception:  # noqa: BLE001 - package not indexed: try PATH
-        pass
-    candidates.append(shutil.which(name))
-    for exe in candidates:
-        if exe:
-            return exe
-    raise RunError(f"the {name} executable (package {package}) is not installed; run `make setup`")
-
-
-class DomainLock:
-    """An exclusive ROS domain id for this run, held with flock like the test suite does."""
-
-    def __init__(self, start: int | None = None):
-        span = DOMAIN_MAX - DOMAIN_MIN + 1
-        start = DOMAIN_MIN + (os.getpid() * 7 if start is None else start) % span
-        self._fh = None
-        for k in range(span):
-            domain = DOMAIN_MIN + (start - DOMAIN_MIN + k) % span
-            fh = open(os.path.join(tempfile.gettempdir(), f"twm-emu-ros-domain-{domain}.lock"), "a")
-            try:
-                fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except OSError as exc:
-                fh.close()
-                if exc.errno in (errno.EAGAIN, errno.EACCES):
-                    continue
-                raise
-            self.domain_id, self._fh = domain, fh
-            return
-        raise RunError(f"every ROS domain id {DOMAIN_MIN}..{DOMAIN_MAX} is held by another twm run or test")
-
-    def release(self):
-        if self._fh is not None:
-            self._fh.close()
-            self._fh = None
-
-
-class NodeProcess:
-    """A node executable as a child process, its output in a log file."""
-
-    def __init__(self, name, argv, env, log_path):
-        self.name = name
-        self.log_path = pathlib.Path(log_path)
-        self._log = open(self.log_path, "w")
-        self.proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT, env=env)
-
-    def alive(self) -> bool:
-        return self.proc.poll() is None
-
-    def tail(self, lines=25) -> str:
-        try:
-            return "\n".join(self.log_path.read_text(errors="replace").splitlines()[-lines:])
-        except OSError:
-            return ""
-
-    def stop(self, timeout=10.0):
-        if self.proc.poll() is None:
-            self.proc.send_signal(signal.SIGINT)
-            try:
-                self.proc.wait(timeout=timeout)
-            except subprocess.TimeoutExpired:
-                self.proc.terminate()
-                try:
-                    self.proc.wait(timeout=5)
-                except subprocess.TimeoutExpired:
-                    self.proc.kill()
-                    self.proc.wait()
-        self._log.close()
-        return self.proc.returncode
-
-
-def _params_file(path, params: dict):
-    path.write_text(yaml.safe_dump({"/**": {"ros__parameters": dict(params)}}, sort_keys=False))
-    return path
 
 
 def default_run_dir(name: str, root="runs") -> pathlib.Path:
@@ -252,15 +163,11 @@ class NodeRun:
 
     # --- running -----------------------------------------------------------------------------------
     def run(self) -> RunResult:
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.parameter import Parameter
         from rclpy.qos import QoSProfile
-        from rclpy.signals import SignalHandlerOptions
-        from rosgraph_msgs.msg import Clock
         from std_msgs.msg import Float64
 
         from twm_msgs.msg import DriveCommand, DriverCommand, ElectricalFeedback
+        from twm_tools.graph import Ticks
         from twm_tools.recorder import Recorder, drain
 
         wall_start = time.monotonic()
@@ -269,48 +176,29 @@ class NodeRun:
             raise RunError(f"run directory {run_dir} exists and is not empty")
         (run_dir / "logs").mkdir(parents=True, exist_ok=True)
         model_params, driver_params = self.node_parameters()
-
-        lock = None
-        if self.requested_domain is not None:
-            domain = int(self.requested_domain)
-        elif self.mode == "stepping":
-            lock = DomainLock()
-            domain = lock.domain_id
-        else:
-            domain = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
-        env = dict(os.environ)
-        env["ROS_DOMAIN_ID"] = str(domain)
-        if self.mode == "stepping" and self.requested_domain is None:
-            env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-        env.setdefault("ROS_LOG_DIR", str((run_dir / "logs").resolve()))
-        saved_range = os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE")
-        if "ROS_AUTOMATIC_DISCOVERY_RANGE" in env:
-            os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = env["ROS_AUTOMATIC_DISCOVERY_RANGE"]
-
         text = self.scenario_text()
         if text is not None:
             (run_dir / "scenario.yaml").write_text(text)
-        model_file = _params_file(run_dir / "logs" / "model_params.yaml", model_params)
-        driver_file = _params_file(run_dir / "logs" / "driver_params.yaml", driver_params)
-        run_info = {
-            **self.describe(), "mode": self.mode, "runner": "graph", "duration_s": self.duration, "ros_domain_id": domain,
-            "started": time.strftime("%Y-%m-%dT%H:%M:%S"), "model_parameters": model_params,
-            "driver_parameters": driver_params if self.needs_driver else None,
-        }
-        context = rclpy.Context()
-        rclpy.init(context=context, domain_id=domain, signal_handler_options=SignalHandlerOptions.NO)
-        node = rclpy.create_node(
-            "twm_scenario", context=context,
-            parameter_overrides=[Parameter("use_sim_time", value=self.mode == "stepping")],
-        )
-        executor = SingleThreadedExecutor(context=context)
-        executor.add_node(node)
-        procs = []
-        recorder = None
-        codes = {}
+        # a stepping run in a private domain (it never sees another graph) unless told; real time in the user's
+        domain = self.requested_domain
+        if domain is None and self.mode == "realtime":
+            import os
+
+            domain = int(os.environ.get("ROS_DOMAIN_ID", "0") or 0)
         interrupted = []
         previous = {sig: signal.signal(sig, lambda *_: interrupted.append(1)) for sig in (signal.SIGINT, signal.SIGTERM)}
+        graph = recorder = None
+        codes = {}
         try:
+            graph = Graph(run_dir / "logs", domain_id=domain, sim_time=self.mode == "stepping", name="twm_scenario",
+                          progress=self.progress)
+            self.graph = graph
+            run_info = {
+                **self.describe(), "mode": self.mode, "runner": "graph", "duration_s": self.duration,
+                "ros_domain_id": graph.domain_id, "started": time.strftime("%Y-%m-%dT%H:%M:%S"),
+                "model_parameters": model_params, "driver_parameters": driver_params if self.needs_driver else None,
+            }
+            node = graph.node
             topics = dict(RECORDED_TOPICS)
             if not self.needs_driver:
                 topics.pop("/twm/drive_command")  # the runner publishes it and writes it itself
@@ -325,39 +213,21 @@ class NodeRun:
                 },
             )
             self.recorder = recorder
-            self.node, self.executor = node, executor
             cmd_type = DriverCommand if self.command_topic == "/twm/driver_command" else DriveCommand
             self.pub_command = node.create_publisher(cmd_type, self.command_topic, QoSProfile(depth=100))
             self.pub_load_torque = node.create_publisher(Float64, "/twm/load_torque", QoSProfile(depth=10))
-            self._latest_tick = None
-
-            def on_tick(ns):
-                if self._latest_tick is None or ns > self._latest_tick:
-                    self._latest_tick = ns
-
             if self.mode == "stepping":
-                node.create_subscription(Clock, "/clock", lambda m: on_tick(m.clock.sec * 10**9 + m.clock.nanosec),
-                                         QoSProfile(depth=100))
-                node.create_subscription(
-                    ElectricalFeedback, "/twm/electrical_feedback",
-                    lambda m: on_tick(m.header.stamp.sec * 10**9 + m.header.stamp.nanosec), QoSProfile(depth=100),
-                )
+                self.ticks_heard = Ticks(graph, {"/twm/electrical_feedback": ElectricalFeedback})
             self._clients(node)
 
             # driver first: it only waits for feedback; then what is due at 0; then the model
             if self.needs_driver:
-                driver_exe = find_executable(*DRIVER_EXECUTABLE)
-                procs.append(NodeProcess("driver", [driver_exe, "--ros-args", "-r", f"__ns:={NAMESPACE}",
-                                                    "--params-file", str(driver_file)], env,
-                                         run_dir / "logs" / "driver.log"))
+                graph.start("driver", *DRIVER_EXECUTABLE, driver_params)
                 self._wait(lambda: self.pub_command.get_subscription_count() > 0,
-                           "the driver's driver_command subscription", procs)
+                           "the driver's driver_command subscription")
                 if self.mode == "stepping":
-                    self._wait(lambda: self._recorder_matched(DRIVER_OUTPUTS), "the recorder to see the driver", procs)
-            self._procs = procs
-            model_exe = find_executable(*MODEL_EXECUTABLE)
-            procs.append(NodeProcess("model", [model_exe, "--ros-args", "-r", f"__ns:={NAMESPACE}",
-                                               "--params-file", str(model_file)], env, run_dir / "logs" / "model.log"))
+                    self._wait(lambda: self._recorder_matched(DRIVER_OUTPUTS), "the recorder to see the driver")
+            graph.start("model", *MODEL_EXECUTABLE, model_params)
             if self.mode == "stepping":
                 # the model holds t = 0 until its command stamped 0 (publishing its outputs and diagnostics
                 # again every 0.5 s), the driver until ours: what is due at 0 goes out once the recording has
@@ -365,48 +235,41 @@ class NodeRun:
                 # without a driver, the model listens to our commands
                 self._wait(lambda: self._recorded(MODEL_OUTPUTS + ["/diagnostics"]) and (
                     self.needs_driver or self.pub_command.get_subscription_count() > 0),
-                    "the model's first outputs in the recording", procs)
+                    "the model's first outputs in the recording")
                 self.prime(0)
-                self._run_stepping(procs, interrupted)
+                self._run_stepping(interrupted)
             else:
                 outputs = MODEL_OUTPUTS + (DRIVER_OUTPUTS if self.needs_driver else [])
-                self._wait(lambda: self._recorder_matched(outputs), "the nodes' topics", procs)
+                self._wait(lambda: self._recorder_matched(outputs), "the nodes' topics")
                 self.prime(node.get_clock().now().nanoseconds)
-                self._run_realtime(procs, interrupted)
-            drain(executor, lambda: recorder.message_count, idle_spins=10)  # the last outputs
+                self._run_realtime(interrupted)
+            drain(graph.executor, lambda: recorder.message_count, idle_spins=10)  # the last outputs
+        except GraphError as exc:
+            raise RunError(str(exc)) from None
         finally:
-            codes = {p.name: p.stop() for p in reversed(procs)}
+            if graph is not None:
+                procs = list(graph.procs)
+                codes = {p.name: p.stop() for p in reversed(procs)}
             if recorder is not None:
                 recorder.close()
-            executor.shutdown()
-            node.destroy_node()
-            rclpy.shutdown(context=context)
+            if graph is not None:
+                graph.close()
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
-            if saved_range is None:
-                os.environ.pop("ROS_AUTOMATIC_DISCOVERY_RANGE", None)
-            else:
-                os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = saved_range
-            if lock is not None:
-                lock.release()
         wall = time.monotonic() - wall_start
         run_info.update(wall_time_s=round(wall, 3), ticks=self.ticks, messages=recorder.message_count,
                         exit_codes=codes, finished=time.strftime("%Y-%m-%dT%H:%M:%S"))
         (run_dir / "run.yaml").write_text(yaml.safe_dump(run_info, sort_keys=False))
         return RunResult(run_dir, run_dir / "bag", self.name, self.mode, self.sim_time, wall, self.ticks,
-                         recorder.message_count, domain)
+                         recorder.message_count, graph.domain_id)
 
     # --- helpers -------------------------------------------------------------------------------------
     def _clients(self, node):
-        from rcl_interfaces.srv import SetParameters
-
         from twm_msgs.srv import InjectFault, Reset, SetLoad
 
         self.load_client = node.create_client(SetLoad, "/twm/set_load")
         self.reset_client = node.create_client(Reset, "/twm/reset")
         self.fault_client = node.create_client(InjectFault, "/twm/inject_fault")
-        self.model_param_client = node.create_client(SetParameters, f"{MODEL_NODE}/set_parameters")
-        self.driver_param_client = node.create_client(SetParameters, f"{DRIVER_NODE}/set_parameters")
 
     def _recorder_matched(self, topics):
         return all(self.recorder._subs[t].get_publisher_count() > 0 for t in topics)
@@ -415,49 +278,11 @@ class NodeRun:
         return all(t in self.recorder.writer.topics and self.recorder.writer.topics[t].message_count > 0
                    for t in topics)
 
-    def _check(self, procs):
-        for p in procs:
-            if not p.alive():
-                raise RunError(f"the {p.name} node exited (code {p.proc.returncode}); its log {p.log_path} ends:\n"
-                               f"{p.tail()}")
-
-    def _wait(self, predicate, what, procs, timeout=None):
-        """Spin until ``predicate()``. After 5 s, every 10 s, say what is awaited and the last line of the
-        newest node's log (a model that builds its operating-point map first takes minutes)."""
-        start = shown = time.monotonic()
-        deadline = start + (timeout or self.start_timeout)
-        while not predicate():
-            self._check(procs)
-            now = time.monotonic()
-            if now > deadline:
-                raise RunError(f"timed out after {timeout or self.start_timeout:.0f} s waiting for {what}; logs in "
-                               f"{self.run_dir / 'logs'}")
-            if self.progress and procs and now - start > 5.0 and now - shown > 10.0:
-                shown = now
-                last = procs[-1].tail(1).strip()
-                sys.stderr.write(f"waiting for {what} ({now - start:.0f} s); the {procs[-1].name} log says: "
-                                 f"{last[-150:]}\n")
-            self.executor.spin_once(timeout_sec=0.02)
+    def _wait(self, predicate, what, procs=None, timeout=None):
+        self.graph.spin_until(predicate, what, timeout or self.start_timeout, procs)
 
     def _call(self, client, request, what):
-        self._wait(client.service_is_ready, f"the {client.srv_name} service", self._procs, timeout=60.0)
-        future = client.call_async(request)
-        deadline = time.monotonic() + 30.0
-        while not future.done():
-            if time.monotonic() > deadline:
-                raise RunError(f"{what}: no answer from {client.srv_name} within 30 s")
-            self.executor.spin_once(timeout_sec=0.01)
-        return future.result()
-
-    def _set_params(self, client, params: dict, what):
-        from rcl_interfaces.srv import SetParameters
-        from rclpy.parameter import Parameter
-
-        request = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in params.items()])
-        result = self._call(client, request, what)
-        bad = [f"{k}: {r.reason}" for k, r in zip(params, result.results, strict=True) if not r.successful]
-        if bad:
-            raise RunError(f"{what}: rejected: {'; '.join(bad)}")
+        return self.graph.call(client, request, what)
 
     def _event(self, t_ns, record: dict):
         from std_msgs.msg import String
@@ -482,9 +307,9 @@ class NodeRun:
             self.pub_load_torque.publish(msg)
             self.recorder.write("/twm/load_torque", msg, t_ns)
         elif kind == "model_params":
-            self._set_params(self.model_param_client, args, where)
+            self._set_params(MODEL_NODE, args, where)
         elif kind == "driver_params":
-            self._set_params(self.driver_param_client, args, where)
+            self._set_params(DRIVER_NODE, args, where)
         elif kind == "fault":
             request = InjectFault.Request(fault=FAULTS[args["name"]], active=args["active"],
                                           magnitude=float(args["magnitude"]))
@@ -496,6 +321,12 @@ class NodeRun:
             if not result.success:
                 raise RunError(f"{where}: reset refused: {result.message}")
         self._event(t_ns, {"t": t, "kind": kind, "args": args, "text": text or f"{kind} {args}"})
+
+    def _set_params(self, node_name, params, where):
+        try:
+            self.graph.set_parameters(node_name, params, where)
+        except GraphError as exc:
+            raise RunError(str(exc)) from None
 
     def publish(self, msg, t_ns):
         """Publish a command (stamped ``t_ns``) on the command topic and write it into the bag."""
@@ -510,7 +341,7 @@ class NodeRun:
                     desc=f"{self.name} ({self.mode})",
                     bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s motor time [{elapsed}<{remaining}]")
 
-    def _run_stepping(self, procs, interrupted):
+    def _run_stepping(self, interrupted):
         # What is due at 0 went out with prime(0): tick 0 is handled. (A stepping model's
         # clock starts at 0; should it start elsewhere, scenario time counts from its first tick.)
         t0 = None
@@ -520,12 +351,12 @@ class NodeRun:
         bar = self._bar()
         try:
             while True:
-                self.executor.spin_once(timeout_sec=0.05)
+                self.graph.executor.spin_once(timeout_sec=0.05)
                 if interrupted:
                     raise KeyboardInterrupt
-                tick = self._latest_tick
+                tick = self.ticks_heard.latest
                 if tick is None or tick <= handled:
-                    self._check(procs)
+                    self.graph.check()
                     waited = time.monotonic() - last_progress
                     if waited > (self.start_timeout if t0 is None else self.stall_timeout):
                         raise RunError(f"the model stopped stepping (no /clock tick for {waited:.0f} s after "
@@ -549,35 +380,35 @@ class NodeRun:
                     last = MODEL_OUTPUTS + (DRIVER_OUTPUTS if self.needs_driver else [])
                     # (the model has stopped after its last outputs; the driver answers them)
                     self._wait(lambda: all(self.recorder.last_stamp.get(t, -1) >= tick for t in last),
-                               "the last outputs in the recording", [p for p in procs if p.name != "model"],
-                               timeout=60.0)
+                               "the last outputs in the recording",
+                               [p for p in self.graph.procs if p.name != "model"], timeout=60.0)
                     break
         finally:
             bar.close()
 
-    def _run_realtime(self, procs, interrupted):
+    def _run_realtime(self, interrupted):
         period = 1.0 / self.realtime_rate
         start = time.monotonic()
         next_cmd = start
         bar = self._bar()
-        self._event(self.node.get_clock().now().nanoseconds,
+        self._event(self.graph.node.get_clock().now().nanoseconds,
                     {"t": 0.0, "kind": "start", "args": {"mode": self.mode}, "text": f"start: {self.name}"})
         try:
             while True:
-                self.executor.spin_once(timeout_sec=max(0.0, min(0.01, next_cmd - time.monotonic())))
+                self.graph.executor.spin_once(timeout_sec=max(0.0, min(0.01, next_cmd - time.monotonic())))
                 if interrupted:
                     raise KeyboardInterrupt
-                self._check(procs)
+                self.graph.check()
                 tau = time.monotonic() - start
                 if time.monotonic() >= next_cmd:
-                    self.on_tick(self.node.get_clock().now().nanoseconds, tau)
+                    self.on_tick(self.graph.node.get_clock().now().nanoseconds, tau)
                     self.ticks += 1
                     next_cmd += period
                     bar.n = round(min(tau, self.duration), 2)
                     bar.refresh()
                 self.sim_time = tau
                 if tau >= self.duration:
-                    self._event(self.node.get_clock().now().nanoseconds,
+                    self._event(self.graph.node.get_clock().now().nanoseconds,
                                 {"t": tau, "kind": "end", "args": {}, "text": f"end: t={tau:g} s"})
                     break
         finally:
