@@ -7,22 +7,15 @@ t. It records what both nodes publish, keyed by stamp. Everything waits for the 
 """
 
 import math
-import os
-import subprocess
-import sys
-import time
 from dataclasses import dataclass, field
 
-import rclpy
-from rcl_interfaces.srv import SetParameters
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock
 
 from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback, MotorState
 from twm_msgs.srv import InjectFault, SetLoad
+from twm_tools.graph import Graph as NodeGraph
+from twm_tools.graph import GraphError
 
-BIN = os.path.dirname(sys.executable)
 NS = "/twm"
 SYNC_TIMEOUT = 120.0  # s wall
 DISCOVERY_TIMEOUT = 900.0  # s wall: includes building the model's operating-point map on first use (cached)
@@ -30,14 +23,6 @@ DISCOVERY_TIMEOUT = 900.0  # s wall: includes building the model's operating-poi
 
 def _ns(stamp):
     return stamp.sec * 1_000_000_000 + stamp.nanosec
-
-
-def _arg(v):
-    if isinstance(v, bool):
-        return str(v).lower()
-    if isinstance(v, str) and v and v.replace(".", "", 1).isdigit():
-        return f'"{v}"'  # a string that looks like a number ("0.115") stays a string
-    return str(v)
 
 
 @dataclass
@@ -58,18 +43,17 @@ class Graph:
     log_dir: str = "."
 
     def __post_init__(self):
-        self.procs = []
-        self.logs = []
         self.closed = False
         self.samples = {}  # stamp ns -> Sample
         self.clock_ns = -1
         self.done_ns = -1  # the last tick the upstream has answered
         self.command = DriverCommand()
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = rclpy.create_node("driver_model_test", namespace=NS, context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        # the suite's own domain (conftest): its tests never share it
+        import os
+
+        self.graph = NodeGraph(self.log_dir, domain_id=int(os.environ["ROS_DOMAIN_ID"]), name="driver_model_test",
+                               namespace=NS)
+        self.node, self.executor = self.graph.node, self.graph.executor
         n = self.node
         n.create_subscription(Clock, "/clock", self._on_clock, 100)
         n.create_subscription(MotorState, "motor_state", lambda m: self._put("state", m), 100)
@@ -79,51 +63,27 @@ class Graph:
         self.pub = n.create_publisher(DriverCommand, "driver_command", 10)
         self.inject = n.create_client(InjectFault, "inject_fault")
         self.set_load_client = n.create_client(SetLoad, "set_load")
-        self.model_params_client = n.create_client(SetParameters, "twm_model/set_parameters")
-        self.driver_params_client = n.create_client(SetParameters, "twm_driver/set_parameters")
         try:
             # the driver first, so it is up before the model's first tick; long wall-clock lockstep timeouts
             # (a busy machine's discovery must not let a node run a step without its input: the run would no
             # longer be deterministic); a test of the timeouts sets its own
-            self._start("twm_driver", {"use_sim_time": True, "command_sync_timeout": SYNC_TIMEOUT,
-                                       **self.driver_params})
-            self._start("twm_model", {"mode": "stepping", "step_sync_timeout": SYNC_TIMEOUT, **self.model_params})
+            self.graph.start("twm_driver", "twm_driver", "twm_driver_emu",
+                             {"use_sim_time": True, "command_sync_timeout": SYNC_TIMEOUT, **self.driver_params})
+            self.graph.start("twm_model", "twm_model", "twm_model",
+                             {"mode": "stepping", "step_sync_timeout": SYNC_TIMEOUT, **self.model_params})
             self.spin_until(lambda: self.pub.get_subscription_count() > 0 and self.inject.service_is_ready()
-                            and self.model_params_client.service_is_ready() and self.clock_ns >= 0,
-                            "the driver and the model on the graph", DISCOVERY_TIMEOUT)
+                            and self.clock_ns >= 0, "the driver and the model on the graph", DISCOVERY_TIMEOUT)
         except BaseException:
             self.close()
             raise
 
-    def _start(self, exe, params):
-        args = [os.path.join(BIN, exe), "--ros-args", "-r", f"__ns:={NS}"]
-        for k, v in params.items():
-            args += ["-p", f"{k}:={_arg(v)}"]
-        log = open(os.path.join(self.log_dir, f"{exe}.log"), "w")
-        self.logs.append(log)
-        self.procs.append(subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT, text=True))
-
     def close(self):
-        if self.closed:
-            return
-        self.closed = True
-        for p in self.procs:
-            if p.poll() is None:
-                p.terminate()
-        for p in self.procs:
-            try:
-                p.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                p.kill()
-                p.wait()
-        for log in self.logs:
-            log.close()
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.shutdown(context=self.context)
+        if not self.closed:
+            self.closed = True
+            self.graph.close()
 
     def output(self):
-        return "\n".join(f"--- {os.path.basename(log.name)}\n" + open(log.name).read()[-4000:] for log in self.logs)
+        return "\n".join(f"--- {p.name}\n" + p.tail(60) for p in self.graph.procs)
 
     # -- spinning ---------------------------------------------------------------------------------------------
 
@@ -136,20 +96,13 @@ class Graph:
         setattr(s, kind, msg)
 
     def spin_until(self, predicate, what, timeout=60.0):
-        deadline = time.monotonic() + timeout
-        while not predicate():
-            for p in self.procs:
-                if p.poll() is not None:
-                    raise AssertionError(f"{os.path.basename(p.args[0])} exited {p.returncode} while waiting for "
-                                         f"{what}\n{self.output()}")
-            if time.monotonic() > deadline:
-                raise AssertionError(f"timed out after {timeout} s waiting for {what}\n{self.output()}")
-            self.executor.spin_once(timeout_sec=0.01)
+        try:
+            self.graph.spin_until(predicate, what, timeout)
+        except GraphError as exc:
+            raise AssertionError(f"{exc}\n{self.output()}") from None
 
     def call(self, client, request, what="a service"):
-        future = client.call_async(request)
-        self.spin_until(future.done, what)
-        return future.result()
+        return self.graph.call(client, request, what)
 
     # -- the upstream -------------------------------------------------------------------------------------------
 
@@ -194,14 +147,10 @@ class Graph:
         return r
 
     def set_model_parameters(self, **params):
-        req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in params.items()])
-        results = self.call(self.model_params_client, req, "twm_model/set_parameters").results
-        assert all(r.successful for r in results), [r.reason for r in results]
+        self.graph.set_parameters(f"{NS}/twm_model", params)
 
     def set_driver_parameters(self, **params):
-        req = SetParameters.Request(parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in params.items()])
-        results = self.call(self.driver_params_client, req, "twm_driver/set_parameters").results
-        assert all(r.successful for r in results), [r.reason for r in results]
+        self.graph.set_parameters(f"{NS}/twm_driver", params)
 
     def set_load(self, **fields):
         r = self.call(self.set_load_client, SetLoad.Request(**fields), "set_load")

@@ -5,16 +5,11 @@ of docs/DESIGN.md)."""
 import math
 import os
 import signal
-import subprocess
-import sys
-import time
 
 import numpy as np
 import pytest
-import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
@@ -22,10 +17,10 @@ from twm_model.physics.drive import Drive
 from twm_model.physics.steady_state import ideal as steady_state
 from twm_model.physics.structure.motor import build_motor
 from twm_msgs.msg import DriveCommand, ElectricalFeedback, MotorState
+from twm_tools.graph import Answer, Graph, GraphError
 
 pytestmark = pytest.mark.ros
 
-BIN = os.path.join(os.path.dirname(sys.executable), "twm_model")
 NS = "/twm"
 
 
@@ -33,67 +28,48 @@ def _ns(stamp):
     return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
-class Peer(Node):
-    """Answers each feedback with ``self.command`` (or nothing when ``self.silent``) and records outputs."""
+class Peer:
+    """A stand-in driver answering each feedback with ``command`` (or nothing when ``silent``) through
+    ``twm_tools.graph`` (the one harness), recording the model's outputs; ``start(**params)`` starts a model
+    process and ``spin_until`` waits for a condition."""
 
-    def __init__(self):
-        super().__init__("model_test_peer")
-        self.command = DriveCommand()
-        self.silent = False
-        self.states, self.joints, self.diagnostics, self.feedback = [], [], [], []
-        self.pub = self.create_publisher(DriveCommand, f"{NS}/drive_command", 10)
-        self.create_subscription(ElectricalFeedback, f"{NS}/electrical_feedback", self._on_feedback, 10)
-        self.create_subscription(MotorState, f"{NS}/motor_state", self.states.append, 100)
-        self.create_subscription(JointState, f"{NS}/joint_states", self.joints.append, 100)
-        self.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 100)
+    def __init__(self, graph):
+        self.graph = graph
+        node = graph.node
+        self.answer = Answer(node, f"{NS}/electrical_feedback", ElectricalFeedback, f"{NS}/drive_command",
+                             DriveCommand())
+        self.states, self.joints, self.diagnostics = [], [], []
+        node.create_subscription(MotorState, f"{NS}/motor_state", self.states.append, 100)
+        node.create_subscription(JointState, f"{NS}/joint_states", self.joints.append, 100)
+        node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 100)
+        self.create_publisher = node.create_publisher
 
-    def _on_feedback(self, msg):
-        self.feedback.append(msg)
-        if not self.silent:
-            self.command.header.stamp = msg.header.stamp
-            self.pub.publish(self.command)
+    command = property(lambda self: self.answer.command, lambda self, c: setattr(self.answer, "command", c))
+    silent = property(lambda self: self.answer.silent, lambda self, v: setattr(self.answer, "silent", v))
+
+    @property
+    def procs(self):
+        return [p.proc for p in self.graph.procs]
 
     def sim_time(self):
         return _ns(self.states[-1].header.stamp) * 1e-9 if self.states else -1.0
 
+    def start(self, mode="stepping", **params):
+        self.graph.start(f"model{len(self.graph.procs)}", "twm_model", "twm_model", {"mode": mode, **params}, NS)
+
+    def spin_until(self, condition, wall_timeout=300.0):
+        try:
+            self.graph.spin_until(condition, "the condition", wall_timeout, procs=self.graph.procs[-1:])
+        except GraphError as exc:
+            raise AssertionError(f"{exc} (at sim time {self.sim_time():.3f} s)") from None
+
 
 @pytest.fixture
 def graph(tmp_path):
-    """Start model processes (``start(**params)``) and spin the peer until a condition holds."""
-    rclpy.init()
-    peer = Peer()
-    procs = []
-
-    def start(mode="stepping", **params):
-        args = [BIN, "--ros-args", "-r", f"__ns:={NS}", "-p", f"mode:={mode}"]
-        for k, v in params.items():
-            args += ["-p", f"{k}:={str(v).lower() if isinstance(v, bool) else v}"]
-        log = open(tmp_path / f"model{len(procs)}.log", "w")  # a file, never a pipe nobody drains
-        procs.append(subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT))
-        log.close()
-
-    def spin_until(condition, wall_timeout=300.0):
-        deadline = time.monotonic() + wall_timeout
-        while not condition():
-            rclpy.spin_once(peer, timeout_sec=0.05)
-            if time.monotonic() > deadline:
-                raise AssertionError(f"timed out at sim time {peer.sim_time():.3f} s; model output: {output()}")
-            if procs and procs[-1].poll() is not None and not condition():
-                raise AssertionError(f"model exited {procs[-1].returncode}: {output()}")
-
-    def output():
-        return (tmp_path / f"model{len(procs) - 1}.log").read_text()
-
-    peer.start, peer.spin_until, peer.procs = start, spin_until, procs
-    yield peer
-    for p in procs:
-        p.terminate()
-        try:
-            p.wait(10)
-        except subprocess.TimeoutExpired:
-            p.kill()
-    peer.destroy_node()
-    rclpy.shutdown()
+    """A peer on the suite's domain that starts model processes and spins until a condition holds."""
+    g = Graph(tmp_path, domain_id=int(os.environ["ROS_DOMAIN_ID"]), name="model_test_peer")
+    yield Peer(g)
+    g.close()
 
 
 def _command(amplitude=150.0, frequency=40.8e3, phase=math.pi / 2, enable=True):

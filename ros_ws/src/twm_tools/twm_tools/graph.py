@@ -11,7 +11,9 @@ and the benches use it, and so does the lockstep upstream they all are (docs/DES
   a predicate, checking that the children live and saying what is awaited), service calls and parameter
   sets that fail loudly; ``close()`` stops the children (SIGINT, then SIGTERM and SIGKILL) and ROS;
 * :class:`Ticks`: the lockstep clock of a stepping model as this process hears it (the newest ``/clock``
-  tick, or the newest stamp of a topic published every tick), for an upstream that answers each tick.
+  tick, or the newest stamp of a topic published every tick), for an upstream that answers each tick;
+* :class:`Answer`: the simplest such upstream: each message of a stamped topic answered at once with a
+  command stamped like it (a stand-in driver for a model alone, a stand-in model for a driver alone).
 """
 
 from __future__ import annotations
@@ -188,11 +190,17 @@ class Graph:
 
     # ---- waiting ----------------------------------------------------------------------------------------
     def spin_until(self, predicate, what, timeout=60.0, procs=None):
-        """Spin until ``predicate()``; GraphError when a child (of ``procs``) exits or ``timeout`` [s, wall]
-        passes. With ``progress``, after 5 s and every 10 s, says what it waits for."""
+        """Spin until ``predicate()``; GraphError when a child (of ``procs``) has exited and what it sent has
+        been taken without the predicate coming true, or when ``timeout`` [s, wall] passes. With ``progress``,
+        after 5 s and every 10 s, says what it waits for."""
         start = shown = time.monotonic()
         while not predicate():
-            self.check(procs)
+            if any(not p.alive() for p in (self.procs if procs is None else procs)):
+                for _ in range(20):  # its last messages may still be queued here
+                    self.executor.spin_once(timeout_sec=0.05)
+                    if predicate():
+                        return
+                self.check(procs)
             now = time.monotonic()
             if now - start > timeout:
                 raise GraphError(f"timed out after {timeout:.0f} s waiting for {what}; logs in {self.log_dir}")
@@ -270,3 +278,22 @@ class Ticks:
         ns = stamp.sec * 1_000_000_000 + stamp.nanosec
         if self.latest is None or ns > self.latest:
             self.latest = ns
+
+
+class Answer:
+    """Answer each message on ``topic`` (``msg_type``, with a header) with ``command`` stamped like it on
+    ``command_topic`` (``command`` is a message whose fields the caller may change between ticks; ``None``
+    or ``silent`` sends nothing). ``heard`` counts the messages."""
+
+    def __init__(self, node, topic, msg_type, command_topic, command, depth=10):
+        self.command = command
+        self.silent = False
+        self.heard = 0
+        self.pub = node.create_publisher(type(command), command_topic, depth)
+        node.create_subscription(msg_type, topic, self._on_message, depth)
+
+    def _on_message(self, msg):
+        self.heard += 1
+        if self.command is not None and not self.silent:
+            self.command.header.stamp = msg.header.stamp
+            self.pub.publish(self.command)
