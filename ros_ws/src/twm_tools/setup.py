@@ -41,6 +41,7 @@ setup(
             "twm = twm_tools.cli:main",
             "twm_recorder = twm_tools.recorder:main",
             "twm_replay = twm_tools.replay:main",
+            "twm_plant = twm_tools.plant_node:main",
         ],
     },
 )

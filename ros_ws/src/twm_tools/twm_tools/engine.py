@@ -124,11 +124,14 @@ class Plant:
         tick.updates += self.driver.temperature(tick.t, temperature["temperature"])
         tick.updates += self.driver.encoder(tick.t, tick.snapshot.position)
 
-    def upstream(self, tick, command):
-        """The upstream's DriverCommand stamped at the tick (``command``: its fields but the header)."""
-        tick.messages.append(("/twm/driver_command", {"header": {"stamp": _stamp(tick.t_ns), "frame_id": ""},
+    def upstream(self, tick, command, stamp_ns=None):
+        """The upstream's DriverCommand (``command``: its fields but the header), stamped at the tick or at
+        ``stamp_ns`` (an older command held over: the driver's command timeout sees its age)."""
+        stamp_ns = tick.t_ns if stamp_ns is None else stamp_ns
+        tick.messages.append(("/twm/driver_command", {"header": {"stamp": _stamp(stamp_ns), "frame_id": ""},
                                                       **command}))
-        tick.updates += self.driver.command(Command(t=tick.t, **command))
+        t = tick.t if stamp_ns == tick.t_ns else stamp_ns // 1_000_000_000 + 1e-9 * (stamp_ns % 1_000_000_000)
+        tick.updates += self.driver.command(Command(t=t, **command))
 
     def finish(self, tick):
         """:meth:`answer` then :meth:`advance`."""

@@ -1,0 +1,97 @@
+"""The composed plant (``twm_plant``: motor and driver in one process behind the driver's interface) on a real
+graph: in lockstep with a controller answering each tick it steps exactly as the in-process engine does,
+for one motor and for two in their own namespaces; in real time it follows the wall clock."""
+
+import os
+
+import pytest
+from sensor_msgs.msg import JointState
+
+from twm_msgs.msg import DriverCommand, DriverStatus, MotorState
+from twm_tools.engine import Session
+from twm_tools.graph import Answer, Graph
+
+pytestmark = pytest.mark.ros
+
+
+def _command(speed):
+    return DriverCommand(enable=True, direction=1 if speed > 0 else -1, speed_setpoint=abs(speed))
+
+
+def _engine(speed, until):
+    s = Session()
+    s.set_command(enable=True, direction=1 if speed > 0 else -1, speed_setpoint=abs(speed))
+    s.run(until)
+    return {round(x.t * 1e9): x for x in s.series()}
+
+
+@pytest.fixture
+def graph(tmp_path):
+    g = Graph(tmp_path, domain_id=int(os.environ["ROS_DOMAIN_ID"]), name="plant_test_controller")
+    yield g
+    g.close()
+
+
+def _listen(graph, namespace):
+    statuses, states = {}, {}
+    stamp = lambda m: m.header.stamp.sec * 1_000_000_000 + m.header.stamp.nanosec  # noqa: E731
+    graph.node.create_subscription(DriverStatus, f"{namespace}/driver_status",
+                                   lambda m: statuses.__setitem__(stamp(m), m), 500)
+    graph.node.create_subscription(MotorState, f"{namespace}/motor_state", lambda m: states.__setitem__(stamp(m), m),
+                                   500)
+    return statuses, states
+
+
+def _same(expected, statuses, states):
+    """Every tick's DriverStatus and MotorState equal the engine's, field by field (floats exactly)."""
+    assert sorted(statuses) == sorted(expected) and sorted(states) == sorted(expected)
+    for t, sample in expected.items():
+        for name, value in vars(sample.status).items():
+            if name != "header":
+                got = getattr(statuses[t], name)
+                assert got == value or (got != got and value != value), (t, name, got, value)
+        for name in ("speed", "position", "input_power", "stator_temperature", "drive_frequency"):
+            assert getattr(states[t], name) == getattr(sample.state, name), (t, name)
+
+
+def test_in_lockstep_the_plant_steps_as_the_engine(graph):
+    duration = 2.0
+    statuses, states = _listen(graph, "/twm")
+    controller = Answer(graph.node, "/twm/joint_states", JointState, "/twm/driver_command", _command(10.0))
+    plant = graph.start("plant", "twm_plant", "twm_tools", {"duration": duration, "sync_timeout": 60.0})
+    graph.spin_until(lambda: not plant.alive() and len(statuses) >= 201, "the plant's 2 s", 300, procs=[])
+    assert controller.heard == 201 and plant.proc.returncode == 0
+    _same(_engine(10.0, duration), statuses, states)
+    assert statuses[round(duration * 1e9)].state == DriverStatus.STATE_TRACKING
+
+
+def test_two_motors_in_one_plant_each_in_its_namespace(graph):
+    duration = 1.0
+    out = {ns: _listen(graph, f"/twm/{ns}") for ns in ("a", "b")}
+    for ns, speed in (("a", 8.0), ("b", -12.0)):
+        Answer(graph.node, f"/twm/{ns}/joint_states", JointState, f"/twm/{ns}/driver_command", _command(speed))
+    plant = graph.start("plant", "twm_plant", "twm_tools", {"duration": duration, "motors": ["a", "b"]})
+    graph.spin_until(lambda: not plant.alive() and all(len(s) >= 101 for s, _ in out.values()), "both motors", 300,
+                     procs=[])
+    _same(_engine(8.0, duration), *out["a"])
+    _same(_engine(-12.0, duration), *out["b"])
+
+
+def test_in_real_time_the_plant_follows_the_wall_clock_and_the_newest_command(graph):
+    statuses, states = _listen(graph, "/twm")
+    pub = graph.node.create_publisher(DriverCommand, "/twm/driver_command", 10)
+    graph.start("plant", "twm_plant", "twm_tools", {"mode": "realtime"})
+    graph.spin_until(lambda: pub.get_subscription_count() > 0 and states, "the plant on the graph", 300)
+    command = _command(10.0)
+
+    def running():
+        command.header.stamp = graph.node.get_clock().now().to_msg()
+        pub.publish(command)
+        return any(s.state == DriverStatus.STATE_TRACKING for s in statuses.values())
+
+    graph.spin_until(running, "the driver tracking", 60)
+    stamps = sorted(states)
+    span = (stamps[-1] - stamps[0]) * 1e-9
+    wall_now = graph.node.get_clock().now().nanoseconds
+    assert abs(wall_now - stamps[-1]) < 2e9  # stamped with the wall clock
+    assert len(stamps) >= 0.8 * span * 100  # 100 Hz, give or take a busy machine
