@@ -1,22 +1,15 @@
-"""Make bags/example/: a short recorded run (the shipped scenario `example`, headless stepping) kept in the
-repository for the replay and view tests and as an example. Run from the repository root:
+"""Make bags/example/: a short recorded run (the shipped scenario `example`, headless) kept in the repository
+for the replay and view tests and as an example. Run from the repository root after a change of the model's
+or the driver's behaviour (``test_example_bag.py`` runs the scenario again and requires the bag's states):
 
     .venv/bin/python bags/make_example_bag.py
 
-It runs the scenario into a temporary run directory, then replaces bags/example/ with the run's bag (a
-rosbag2 directory: metadata.yaml + example_0.mcap, renamed from bag/) and bags/example.yaml (how it was made,
-with a fingerprint of the model and driver code: test_example_bag.py compares states only for that code).
-
-While others have uncommitted model/driver changes in the tree, make it from a clean checkout of HEAD:
-
-    git worktree add /tmp/twm-head HEAD
-    .venv/bin/python bags/make_example_bag.py --src /tmp/twm-head/ros_ws/src
-    git worktree remove /tmp/twm-head
+It runs the scenario in the in-process engine (the states of a run on the graph, bit for bit) into a temporary
+run directory, then replaces bags/example/ with the run's bag (a rosbag2 directory: metadata.yaml +
+example_0.mcap, renamed from bag/) and bags/example.yaml (how it was made).
 """
 
 import argparse
-import hashlib
-import os
 import pathlib
 import shutil
 import sys
@@ -27,58 +20,18 @@ import yaml
 from twm_tools import scenario
 from twm_tools.bag_reader import Bag
 from twm_tools.bag_writer import repair
-from twm_tools.scenario_runner import ScenarioRunner
+from twm_tools.engine import Engine
 
 HERE = pathlib.Path(__file__).resolve().parent
 TARGET = HERE / "example"
 LIMIT = 5_000_000  # bytes
-# the code whose behaviour the bag records: a change here makes the bag's states stale
-SRC = HERE.parent / "ros_ws" / "src"
-
-
-def sources(src=SRC):
-    return [pathlib.Path(src) / "twm_model" / "twm_model", pathlib.Path(src) / "twm_driver_emu" / "twm_driver_emu"]
-
-
-def code_fingerprint(src=SRC) -> str:
-    """sha256 over the model's and driver's sources, presets and configs (not caches)."""
-    digest = hashlib.sha256()
-    for root in sources(src):
-        for path in sorted(root.rglob("*")):
-            if path.is_file() and path.suffix in (".py", ".yaml", ".csv") and "__pycache__" not in path.parts:
-                digest.update(str(path.relative_to(root.parent)).encode())
-                digest.update(path.read_bytes())
-    return digest.hexdigest()
-
-
-def uncommitted_sources(src=SRC) -> list[str]:
-    """Files of the model/driver sources that differ from git HEAD (the bag would record code nobody has)."""
-    import subprocess
-
-    try:
-        out = subprocess.run(["git", "status", "--porcelain", "--", *map(str, sources(src))], cwd=pathlib.Path(src),
-                             capture_output=True, text=True, check=True).stdout
-    except (OSError, subprocess.CalledProcessError):
-        return []
-    return [line[3:] for line in out.splitlines() if line.strip() and "__pycache__" not in line]
 
 
 def main():
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--src", default=str(SRC), help="ros_ws/src whose twm_model and twm_driver_emu to run")
-    args = parser.parse_args()
-    src = pathlib.Path(args.src).resolve()
-    if src != SRC:  # run that checkout's model and driver (this process and the node processes it starts)
-        paths = [str(src / "twm_model"), str(src / "twm_driver_emu")]
-        os.environ["PYTHONPATH"] = os.pathsep.join(paths + [p for p in [os.environ.get("PYTHONPATH")] if p])
-        sys.path[:0] = paths
-    dirty = uncommitted_sources(src)
-    if dirty:
-        print("warning: the model/driver sources differ from git HEAD; the bag will record that code, and its "
-              "fingerprint will not match a clean checkout:\n  " + "\n  ".join(dirty[:10]), file=sys.stderr)
+    argparse.ArgumentParser(description=__doc__.split("\n\n")[0]).parse_args()
     s = scenario.load("example")
     with tempfile.TemporaryDirectory(prefix="twm-example-") as tmp:
-        result = ScenarioRunner(s, mode="stepping", run_dir=pathlib.Path(tmp) / "run", progress=True).run()
+        result = Engine(s, run_dir=pathlib.Path(tmp) / "run", progress=True).run()
         if TARGET.exists():
             shutil.rmtree(TARGET)
         TARGET.mkdir()
@@ -91,7 +44,6 @@ def main():
     size = (TARGET / "example_0.mcap").stat().st_size
     (HERE / "example.yaml").write_text(yaml.safe_dump({
         "made_by": "bags/make_example_bag.py", "scenario": "example", "mode": "stepping",
-        "code_fingerprint": code_fingerprint(src),
         "duration_s": s.duration, "messages": report.messages, "mcap_bytes": size,
         "model_parameters": run_info["model_parameters"], "driver_parameters": run_info["driver_parameters"],
     }, sort_keys=False))

@@ -2,7 +2,6 @@
 graph it gives back its messages; its driver commands replayed into fresh nodes reproduce its states; it
 converts to a Rerun recording that the viewer draws."""
 
-import importlib.util
 import math
 import os
 import pathlib
@@ -10,7 +9,6 @@ import shutil
 import subprocess
 import sys
 import time
-import warnings
 
 import numpy as np
 import pytest
@@ -19,21 +17,15 @@ import yaml
 from rclpy.executors import SingleThreadedExecutor
 from twm_bag_compare import by_topic, plain, read_both
 
-from twm_tools import ros_types
+from twm_tools import ros_types, scenario
 from twm_tools.bag_reader import Bag
+from twm_tools.engine import Engine
 from twm_tools.rerun_view import convert, read_rrd, screenshot
 from twm_tools.scenario_runner import EVENT_TOPIC, RECORDED_TOPICS, Resimulation
 
 ROOT = pathlib.Path(__file__).resolve().parents[4]
 EXAMPLE = ROOT / "bags" / "example"
 REGENERATE = "if the model or driver changed on purpose, regenerate it: .venv/bin/python bags/make_example_bag.py"
-
-
-def make_example_bag():
-    spec = importlib.util.spec_from_file_location("make_example_bag", ROOT / "bags" / "make_example_bag.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 def test_example_bag_is_small_complete_and_made_by_the_script():
@@ -93,36 +85,38 @@ def _states(bag_dir):
         return {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec: m for _, m in bag.decoded(["/twm/motor_state"])}
 
 
+def _same_states(recorded, again):
+    """Every recorded MotorState back, to 1e-6 (the bag may come from another machine; on one machine the
+    runs are bit-identical, see test_engine_matches_graph)."""
+    assert sorted(again) == sorted(recorded)
+    fields = [f for f, t in ros_types.message_class("twm_msgs/msg/MotorState").get_fields_and_field_types().items()
+              if t == "double"]
+    for t in sorted(recorded):
+        a, b = recorded[t], again[t]
+        for f in fields:
+            x, y = getattr(a, f), getattr(b, f)
+            same = (math.isnan(x) and math.isnan(y)) or math.isclose(x, y, rel_tol=1e-6, abs_tol=1e-12)
+            assert same, f"MotorState.{f} at t = {t / 1e9:.2f} s: recorded {x!r}, now {y!r}; {REGENERATE}"
+        np.testing.assert_allclose(a.stator_modal, b.stator_modal, rtol=1e-6, atol=1e-15, err_msg=REGENERATE)
+        assert a.solver_status == b.solver_status, REGENERATE
+
+
+def test_running_the_example_scenario_again_gives_the_bag_s_states(tmp_path):
+    """The bag is a run of today's code: the scenario run again (in the engine) gives back its states."""
+    result = Engine(scenario.load("example"), run_dir=tmp_path / "again").run()
+    _same_states(_states(EXAMPLE), _states(result.bag))
+
+
 @pytest.mark.ros
 def test_replaying_the_example_driver_commands_into_fresh_nodes_reproduces_its_states(tmp_path):
-    """The bag's DriverCommands (and scenario changes) go into fresh nodes exactly as recorded, and the run is
-    complete. When the model and driver code is the code that made the bag (bags/example.yaml's fingerprint),
-    the states must come out as recorded, to 1e-6 (across machines; on one machine the runs are bit-identical,
-    see test_scenario_runs). After a change to that code the states are not compared (a warning says so)."""
+    """The bag's DriverCommands (and scenario changes) go into fresh nodes exactly as recorded: the nodes give
+    back its states."""
     result = Resimulation(EXAMPLE, run_dir=tmp_path / "resim").run()
     with Bag(EXAMPLE) as a, Bag(result.bag) as b:
         sent = [plain(m) for _, m in a.decoded(["/twm/driver_command"])]
         fed = [plain(m) for _, m in b.decoded(["/twm/driver_command"])]
     assert fed == sent
-    recorded, again = _states(EXAMPLE), _states(result.bag)
-    common = sorted(set(recorded) & set(again))
-    assert len(common) >= 600
-    assert all(math.isfinite(m.speed) and math.isfinite(m.stator_temperature) for m in again.values())
-    made = yaml.safe_load((ROOT / "bags" / "example.yaml").read_text())
-    if made.get("code_fingerprint") != make_example_bag().code_fingerprint():
-        warnings.warn(f"bags/example was made by other model/driver code: states not compared; {REGENERATE}",
-                      stacklevel=1)
-        return
-    fields = [f for f, t in ros_types.message_class("twm_msgs/msg/MotorState").get_fields_and_field_types().items()
-              if t == "double"]
-    for t in common:
-        a, b = recorded[t], again[t]
-        for f in fields:
-            x, y = getattr(a, f), getattr(b, f)
-            same = (math.isnan(x) and math.isnan(y)) or math.isclose(x, y, rel_tol=1e-6, abs_tol=1e-12)
-            assert same, f"MotorState.{f} at t = {t / 1e9:.2f} s: recorded {x!r}, replayed {y!r}; {REGENERATE}"
-        np.testing.assert_allclose(a.stator_modal, b.stator_modal, rtol=1e-6, atol=1e-15, err_msg=REGENERATE)
-        assert a.solver_status == b.solver_status, REGENERATE
+    _same_states(_states(EXAMPLE), _states(result.bag))
 
 
 def test_example_bag_converts_to_a_recording_the_viewer_draws(tmp_path):

@@ -267,10 +267,7 @@ class Engine:
                 "scenario": self.scenario.name, "source": self.scenario.source, "mode": self.mode,
                 "runner": "engine", "preset": str(self.model_params.get("preset")),
                 "model_parameters": json.dumps(self.model_params), "driver_parameters": json.dumps(self.driver_params)})
-            self.encoders = {}
-            for topic, type_name in TOPICS.items():
-                self.bag.add_topic(topic, type_name)
-                self.encoders[topic] = cdr.encoder(type_name)
+            self.encoders = {topic: cdr.encoder(type_name) for topic, type_name in TOPICS.items()}
         ticks = 0
         try:
             ticks = self._loop()
@@ -311,6 +308,8 @@ class Engine:
                 c3 = clock()
                 if self.bag is not None:
                     for topic, values in tick.messages:
+                        if topic not in self.bag.topics:  # as a recorder, a topic with its first message
+                            self.bag.add_topic(topic, TOPICS[topic])
                         self.bag.write(topic, self.encoders[topic](values), t_ns)
                 for observe in self.observers:
                     observe(tick)
