@@ -3,11 +3,8 @@ graph it gives back its messages; its driver commands replayed into fresh nodes 
 converts to a Rerun recording that the viewer draws."""
 
 import math
-import os
 import pathlib
-import shutil
 import subprocess
-import sys
 import time
 
 import numpy as np
@@ -16,6 +13,7 @@ import rclpy
 import yaml
 from rclpy.executors import SingleThreadedExecutor
 from twm_bag_compare import by_topic, plain, read_both
+from twm_command import twm_executable
 
 from twm_tools import ros_types, scenario
 from twm_tools.bag_reader import Bag
@@ -63,7 +61,7 @@ def test_twm_replay_of_the_example_bag_gives_back_its_messages(tmp_path):
         executor = SingleThreadedExecutor(context=ctx)
         executor.add_node(node)
         recorder = Recorder(node, tmp_path / "copy", topic_types=topics, time_source="header")
-        twm = shutil.which("twm", path=os.path.dirname(sys.executable))
+        twm = twm_executable()
         proc = subprocess.Popen([twm, "replay", str(EXAMPLE), "--rate", "4", "--wait-for-subscribers", "30",
                                  "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         deadline = time.monotonic() + 90

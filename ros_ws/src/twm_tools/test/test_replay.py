@@ -1,10 +1,7 @@
 """Replay into a live graph: recorded timing, rate, start offset, topic selection, remapping, loop, /clock for
 use_sim_time nodes, the /clock-following lockstep mode, and the `twm replay` command end to end."""
 
-import os
-import shutil
 import subprocess
-import sys
 import time
 
 import pytest
@@ -14,6 +11,7 @@ from rclpy.parameter import Parameter
 from rclpy.serialization import serialize_message
 from rosgraph_msgs.msg import Clock
 from twm_bag_compare import by_topic, plain, read_both
+from twm_command import twm_executable
 from twm_tools_peer import PERIOD, T0, TOPICS, expected
 
 from twm_tools import ros_types
@@ -151,7 +149,7 @@ def test_twm_replay_command_into_a_recorder_reproduces_the_bag(graph, bag, tmp_p
     _, node, executor = graph
     recorder = Recorder(node, tmp_path / "copy", topic_types={t: ros_types.type_name_of(c) for t, c in TOPICS.items()},
                         time_source="header")
-    twm = shutil.which("twm", path=os.path.dirname(sys.executable))
+    twm = twm_executable()
     proc = subprocess.Popen(
         [twm, "replay", str(bag), "--rate", "5", "--wait-for-subscribers", "30", "--no-progress"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
@@ -167,7 +165,7 @@ def test_twm_replay_command_into_a_recorder_reproduces_the_bag(graph, bag, tmp_p
 
 
 def test_replay_errors_are_clear(bag, tmp_path):
-    twm = shutil.which("twm", path=os.path.dirname(sys.executable))
+    twm = twm_executable()
     r = subprocess.run([twm, "replay", str(tmp_path / "nope")], capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "no such bag" in r.stderr
     r = subprocess.run([twm, "replay", str(bag), "-t", "/twm/nothing"], capture_output=True, text=True, timeout=60)

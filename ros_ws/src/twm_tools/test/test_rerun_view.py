@@ -2,9 +2,7 @@
 traveling-wave display, the real viewer's headless screenshot (not blank, plots drawn) and the live view."""
 
 import math
-import os
 import pathlib
-import shutil
 import subprocess
 import sys
 import time
@@ -17,6 +15,7 @@ from matplotlib import image as mpimg
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import serialize_message
 from rerun.chunk import RrdReader
+from twm_command import twm_executable
 from twm_tools_peer import PERIOD, T0, TOPICS, expected
 
 from twm_tools import ros_types
@@ -183,7 +182,7 @@ def test_twm_view_live_streams_a_running_graph_to_a_connected_viewer(tmp_path):
     peer = subprocess.Popen([sys.executable, str(pathlib.Path(__file__).with_name("twm_tools_peer.py")), "0", "100"],
                             stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
-        twm = shutil.which("twm", path=os.path.dirname(sys.executable))
+        twm = twm_executable()
         saved = tmp_path / "live.rrd"
         r = subprocess.run([twm, "view", "--live", "--connect", f"rerun+http://127.0.0.1:{port}/proxy",
                             "--save", str(saved), "--duration", "6"], capture_output=True, text=True, timeout=120)

@@ -1,34 +1,12 @@
 """The `twm` command line: help for every subcommand, `twm demo` placeholder, errors on bad input."""
 
 import argparse
-import os
 import pathlib
-import shutil
-import subprocess
-import sys
 
 import pytest
+from twm_command import run_twm
 
 from twm_tools import cli
-
-
-def twm_executable():
-    """The installed `twm` script: next to this Python (venv), where `ros2 run` looks (colcon), or on PATH."""
-    from ament_index_python.packages import get_package_prefix
-
-    candidates = [
-        shutil.which("twm", path=os.path.dirname(sys.executable)),
-        shutil.which("twm", path=os.path.join(get_package_prefix("twm_tools"), "lib", "twm_tools")),
-        shutil.which("twm"),
-    ]
-    exe = next((c for c in candidates if c), None)
-    assert exe, "the twm console script is installed neither next to this Python, nor in lib/twm_tools, nor on PATH"
-    return exe
-
-
-def run_twm(*args, **kwargs):
-    """Run the installed `twm` console script as a user would."""
-    return subprocess.run([twm_executable(), *args], capture_output=True, text=True, timeout=60, **kwargs)
 
 
 def test_console_script_help_lists_demo():
