@@ -8,6 +8,8 @@ from collections.abc import Iterator
 
 import yaml
 from mcap.reader import make_reader
+from mcap.records import Message
+from mcap.stream_reader import StreamReader
 
 from twm_tools import ros_types
 from twm_tools.bag_writer import METADATA_FILE, find_mcap, parse_qos
@@ -36,6 +38,21 @@ class RawMessage:
     data: bytes
 
 
+def read_metadata(meta, bag) -> dict:
+    """The ``rosbag2_bagfile_information`` of a metadata.yaml; BagError naming the file when it is not one."""
+    try:
+        data = yaml.safe_load(pathlib.Path(meta).read_text())
+    except (UnicodeDecodeError, yaml.YAMLError) as exc:
+        reason = f"not YAML text ({type(exc).__name__})"
+    else:
+        info = data.get("rosbag2_bagfile_information") if isinstance(data, dict) else None
+        if isinstance(info, dict):
+            return info
+        reason = "no rosbag2_bagfile_information mapping"
+    raise BagError(f"{meta}: not a rosbag2 metadata.yaml ({reason}); twm bag repair {bag} rewrites it from the MCAP "
+                   "file")
+
+
 class Bag:
     """A bag directory (or a bare ``.mcap`` file). Messages come in log-time order."""
 
@@ -50,10 +67,10 @@ class Bag:
         self.metadata = {}
         meta = (self.path if self.path.is_dir() else self.mcap_path.parent) / METADATA_FILE
         if meta.is_file():
-            self.metadata = (yaml.safe_load(meta.read_text()) or {}).get("rosbag2_bagfile_information", {})
+            self.metadata = read_metadata(meta, self.path)
         self._fh = open(self.mcap_path, "rb")
         try:
-            self._reader = make_reader(self._fh)
+            self._reader = make_reader(self._fh, validate_crcs=True)
             summary = self._reader.get_summary()
         except Exception as exc:  # any failure to read the summary means an unfinished or damaged file
             self._fh.close()
@@ -90,15 +107,39 @@ class Bag:
         return max(0, self.end_ns - self.start_ns)
 
     def messages(self, topics=None, start_ns=None, end_ns=None) -> Iterator[RawMessage]:
-        """Raw messages in log-time order, optionally only ``topics`` and log times in [start_ns, end_ns)."""
+        """Raw messages in log-time order, optionally only ``topics`` and log times in [start_ns, end_ns).
+
+        Each chunk is checked against its CRC as it is read; a damaged one raises BagError naming the file.
+        """
         topics = list(topics) if topics is not None else None
-        for schema, channel, message in self._reader.iter_messages(
-            topics=topics, starting_at=start_ns, ending_before=end_ns, log_time_order=True
-        ):
-            yield RawMessage(
-                channel.topic, schema.name if schema else "", message.log_time, message.publish_time,
-                message.sequence, message.data,
-            )
+        try:
+            for schema, channel, message in self._reader.iter_messages(
+                topics=topics, starting_at=start_ns, ending_before=end_ns, log_time_order=True
+            ):
+                yield RawMessage(
+                    channel.topic, schema.name if schema else "", message.log_time, message.publish_time,
+                    message.sequence, message.data,
+                )
+        except BagError:
+            raise
+        except Exception as exc:  # a CRC mismatch, a record or chunk that does not parse or decompress
+            raise BagError(f"{self.mcap_path} is damaged ({type(exc).__name__}: {exc}); "
+                           f"twm bag repair {self.path} keeps what is intact") from None
+
+    def verify(self) -> list[str]:
+        """What is wrong with the file (every record read in file order; each chunk's CRC and the data
+        section's CRC checked, the messages counted against the summary); empty if it is sound."""
+        count = 0
+        try:
+            with open(self.mcap_path, "rb") as fh:
+                for record in StreamReader(fh, validate_crcs=True).records:
+                    count += isinstance(record, Message)
+        except Exception as exc:  # noqa: BLE001 - a CRC mismatch, a record that does not parse or decompress
+            return [f"{self.mcap_path} is damaged ({type(exc).__name__}: {exc}); "
+                    f"twm bag repair {self.path} keeps what is intact"]
+        if count != self.message_count:
+            return [f"{self.mcap_path}: {count} messages in the file, its summary counts {self.message_count}"]
+        return []
 
     def decoded(self, topics=None, start_ns=None, end_ns=None):
         """(RawMessage, decoded message) pairs; decoding with the installed Python message classes."""

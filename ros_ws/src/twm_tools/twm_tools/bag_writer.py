@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import io
+import mmap
 import os
 import pathlib
 import threading
@@ -29,7 +30,8 @@ import time
 from typing import Any
 
 import yaml
-from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema
+from mcap.opcode import Opcode
+from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema, Statistics
 from mcap.stream_reader import StreamReader, breakup_chunk
 
 from twm_tools import ros_types
@@ -370,36 +372,84 @@ class Salvage:
     messages: list = dataclasses.field(default_factory=list)  # Message records, file order
     metadata: list = dataclasses.field(default_factory=list)  # Metadata records
     chunks: int = 0
+    damaged: list = dataclasses.field(default_factory=list)  # the byte ranges skipped, and why
+    counted: int | None = None  # messages the file's own summary counts, if it has a readable one
     complete: bool = False  # the file ends with a footer
     error: str | None = None  # why the scan stopped early, if it did
 
 
-def salvage(mcap_path) -> Salvage:
-    """Read every record of an MCAP file up to the first that is cut short or damaged (chunk CRCs checked)."""
-    out = Salvage()
-    with open(mcap_path, "rb") as fh:
-        reader = StreamReader(fh, emit_chunks=True, validate_crcs=False)
+_MAGIC = b"\x89MCAP0\r\n"
+_OPCODES = frozenset(int(op) for op in Opcode)
+
+
+def _records_at(data, pos) -> tuple[list, int]:
+    """The record framed at ``data[pos:]`` (a chunk broken up into its records, its CRC checked) and the
+    offset after it. Raises ValueError if nothing valid is framed there, EOFError if the file ends inside it."""
+    if pos + 9 > len(data):
+        raise EOFError(f"cut short at byte {pos}")
+    op, length = data[pos], int.from_bytes(data[pos + 1:pos + 9], "little")
+    end = pos + 9 + length
+    if op not in _OPCODES:
+        raise ValueError(f"no record at byte {pos} (opcode 0x{op:02x})")
+    if end > len(data):
+        raise EOFError(f"cut short inside a record at byte {pos}")
+    record = next(iter(StreamReader(io.BytesIO(data[pos:end]), skip_magic=True, emit_chunks=True).records))
+    return (breakup_chunk(record, validate_crc=True) if isinstance(record, Chunk) else [record]), end
+
+
+def _next_chunk(data, pos) -> int | None:
+    """The offset of the next chunk after ``pos`` that frames, decompresses and passes its CRC."""
+    while (pos := data.find(bytes([Opcode.CHUNK]), pos + 1)) != -1:
         try:
-            for record in reader.records:
-                records = [record]
-                if isinstance(record, Chunk):
-                    records = breakup_chunk(record, validate_crc=True)  # raises on a damaged chunk
-                    out.chunks += 1
-                for rec in records:
-                    if isinstance(rec, Header):
-                        out.header = rec
-                    elif isinstance(rec, Schema):
-                        out.schemas[rec.id] = rec
-                    elif isinstance(rec, Channel):
-                        out.channels[rec.id] = rec
-                    elif isinstance(rec, Message):
-                        out.messages.append(rec)
-                    elif isinstance(rec, Metadata):
-                        out.metadata.append(rec)
-                    elif isinstance(rec, Footer):
-                        out.complete = True
-        except Exception as exc:  # any damage ends the scan; what was read before it is kept
-            out.error = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+            _records_at(data, pos)
+            return pos
+        except Exception:  # noqa: BLE001 - not a chunk, only a byte that looks like its opcode
+            continue
+    return None
+
+
+def salvage(mcap_path) -> Salvage:
+    """Read every intact record of an MCAP file, in file order, up to where it is cut short.
+
+    A chunk that fails its CRC or does not decompress, and a stretch of bytes that frames no record (a
+    damaged length, say), are skipped and named in ``damaged``; the scan goes on at the next intact chunk.
+    """
+    out = Salvage()
+    with open(mcap_path, "rb") as fh, mmap.mmap(fh.fileno(), 0, access=mmap.ACCESS_READ) as data:
+        if data[:len(_MAGIC)] != _MAGIC:
+            out.error = "no MCAP magic at the start"
+            return out
+        pos = len(_MAGIC)
+        while pos < len(data) and not out.complete:
+            try:
+                records, end = _records_at(data, pos)
+            except Exception as exc:  # noqa: BLE001 - damaged or cut short: resume at the next intact chunk
+                resume = _next_chunk(data, pos)
+                if resume is None and isinstance(exc, EOFError):  # the file ends inside this record
+                    out.error = str(exc)
+                    break
+                out.damaged.append(f"bytes {pos}-{resume or len(data)}: {type(exc).__name__}: {exc}")
+                if resume is None:
+                    break
+                pos = resume
+                continue
+            out.chunks += data[pos] == Opcode.CHUNK
+            for rec in records:
+                if isinstance(rec, Header):
+                    out.header = rec
+                elif isinstance(rec, Schema):
+                    out.schemas[rec.id] = rec
+                elif isinstance(rec, Channel):
+                    out.channels[rec.id] = rec
+                elif isinstance(rec, Message):
+                    out.messages.append(rec)
+                elif isinstance(rec, Metadata):
+                    out.metadata.append(rec)
+                elif isinstance(rec, Statistics):
+                    out.counted = rec.message_count
+                elif isinstance(rec, Footer):
+                    out.complete = True
+            pos = end
     return out
 
 
@@ -412,12 +462,25 @@ class RepairReport:
     was_complete: bool
     stopped_because: str | None
     backup: pathlib.Path | None
+    damaged: list = dataclasses.field(default_factory=list)  # byte ranges skipped, and why
+    counted: int | None = None  # messages the file's own summary counted (None: it had no readable one)
+
+    @property
+    def lost(self) -> int | None:
+        """Messages missing from the repaired file: 0, a count, or None when damage hid how many."""
+        if self.counted is not None:
+            return max(0, self.counted - self.messages)
+        return None if self.damaged else 0
 
     def __str__(self):
         state = "was complete (re-indexed)" if self.was_complete else f"was cut short ({self.stopped_because})"
+        if self.damaged:
+            lost = "an unknown number of" if self.lost is None else str(self.lost)
+            state += f", damaged: {lost} messages lost"
         lines = [
             f"{self.mcap}: {state}",
             f"  recovered {self.messages} messages from {self.chunks_read} complete chunks",
+            *(f"  skipped damaged {d}" for d in self.damaged),
             f"  rewrote {self.mcap.name} (summary, indexes, footer) and {METADATA_FILE}",
         ]
         if self.backup:
@@ -526,4 +589,6 @@ def repair(bag, *, backup: bool = True, compression: str = "zstd") -> RepairRepo
         was_complete=found.complete,
         stopped_because=found.error,
         backup=backup_path,
+        damaged=found.damaged,
+        counted=found.counted,
     )

@@ -78,6 +78,7 @@ class Replayer:
             raise ValueError("rate must be > 0")
         if follow_clock and (loop or clock):
             raise ValueError("follow_clock takes the time from /clock: loop and clock do not apply")
+        self.error = None  # why the replay stopped early (a damaged chunk), if it did
         self.node = node
         self.bag = bag if isinstance(bag, Bag) else Bag(bag)
         self.remap = dict(remap or {})
@@ -181,6 +182,8 @@ class Replayer:
                 self._run_once()
                 if not self.loop:
                     break
+        except BagError as exc:  # a chunk that fails its CRC or does not parse: stop, and say so
+            self.error = str(exc)
         finally:
             self.done.set()
 
@@ -314,6 +317,10 @@ def run(args) -> int:
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(node)
     try:
+        problems = bag.verify()  # a damaged bag is refused before anything is published
+        if problems:
+            sys.stderr.write(f"twm replay: {problems[0]}\n")
+            return 1
         try:
             replayer = Replayer(
                 node, bag, topics=args.topics, remap=remap, rate=args.rate, start_offset=args.start_offset,
@@ -339,6 +346,9 @@ def run(args) -> int:
         bar.close()
         replayer.close()
         print(f"Published {replayer.published} messages", flush=True)
+        if replayer.error:
+            sys.stderr.write(f"twm replay: {replayer.error}\n")
+            return 1
     finally:
         executor.shutdown()
         node.destroy_node()

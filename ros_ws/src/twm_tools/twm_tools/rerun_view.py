@@ -368,9 +368,12 @@ def convert(bag_path, rrd_path, *, application_id="twm", progress=None, **logger
 
     ``progress(done, total)`` is called now and then with message counts.
     """
-    from twm_tools.bag_reader import Bag
+    from twm_tools.bag_reader import Bag, BagError
 
     with Bag(bag_path) as bag:
+        problems = bag.verify()  # refuse a damaged file before anything is written
+        if problems:
+            raise BagError(problems[0])
         preset = bag.custom_data.get("preset")
         rec = rr.RecordingStream(application_id, recording_id=f"twm-{bag.path.name}")
         rec.save(str(rrd_path), default_blueprint=blueprint(logger_options.get("exaggeration", 2000.0)))

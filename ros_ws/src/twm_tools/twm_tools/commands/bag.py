@@ -39,13 +39,17 @@ def _no_action(parser):
 
 
 def run_info(args):
+    """Print the summary; exit 1 with what is wrong when the bag cannot be read or its data is damaged."""
     try:
         with Bag(args.bag) as bag:
             print(bag.info())
+            problems = bag.verify()
     except BagError as exc:
         sys.stderr.write(f"twm bag info: {exc}\n")
         return 1
-    return 0
+    for problem in problems:
+        sys.stderr.write(f"twm bag info: {problem}\n")
+    return 1 if problems else 0
 
 
 def run_repair(args):
@@ -55,4 +59,8 @@ def run_repair(args):
         sys.stderr.write(f"twm bag repair: {exc}\n")
         return 1
     print(report)
+    if report.lost != 0:  # written without them: say so in the exit status too
+        lost = "messages" if report.lost is None else f"{report.lost} messages"
+        sys.stderr.write(f"twm bag repair: {report.mcap}: {lost} in damaged bytes could not be recovered\n")
+        return 1
     return 0
