@@ -31,14 +31,12 @@ import numpy as np
 import rerun as rr
 import rerun.blueprint as rrb
 
+from twm_driver_emu.driver.constants import STATE_NAMES
 from twm_tools import ros_types
 
 TIME = "time"
 STAMP = "stamp"
-DEFAULT_RADIUS = 0.5 * (0.028065 + 0.0298)  # USR60 contact annulus (preset usr60)
-N_WAVES = 9  # B0,9 for every preset
-
-STATE_NAMES = ["disabled", "sweeping", "tracking", "reversing", "pullout_recovery", "derated", "fault", "timeout"]
+DEFAULT_PRESET = "usr60"  # the geometry drawn when a bag names no preset, or one that is not installed
 
 
 @dataclasses.dataclass(frozen=True)
@@ -128,16 +126,14 @@ SERIES: dict[str, list[Series]] = {
 
 
 def motor_geometry(preset: str | None):
-    """(mean contact radius [m], N) of a preset; the USR60's when the preset is unknown."""
-    if preset:
-        try:
-            from twm_model.physics.structure.presets import load_preset
+    """(mean contact radius [m], N) of a preset; the :data:`DEFAULT_PRESET`'s when it cannot be read."""
+    from twm_model.physics.structure.presets import load_preset
 
-            p = load_preset(preset)
-            return 0.5 * (p.contact_r[0] + p.contact_r[1]), int(p.n_waves)
-        except Exception:  # noqa: BLE001 - a display default is fine when the preset cannot be read
-            pass
-    return DEFAULT_RADIUS, N_WAVES
+    try:
+        p = load_preset(preset or DEFAULT_PRESET)
+    except Exception:  # noqa: BLE001 - a display default is fine when the preset cannot be read
+        p = load_preset(DEFAULT_PRESET)
+    return 0.5 * (p.contact_r[0] + p.contact_r[1]), int(p.n_waves)
 
 
 def blueprint(exaggeration: float = 2000.0) -> rrb.Blueprint:
@@ -286,7 +282,7 @@ class RerunLogger:
             self.rec.log("/log/scenario", rr.TextLog(f"scenario: {text}", level="INFO"))
 
     def _driver_events(self, msg, ns):
-        name = msg.state_name or (STATE_NAMES[msg.state] if msg.state < len(STATE_NAMES) else str(msg.state))
+        name = msg.state_name or STATE_NAMES.get(msg.state, str(msg.state))
         faults = tuple(msg.active_faults)
         if name != self._last_state:
             self._set_time(ns)

@@ -55,11 +55,14 @@ from typing import Any
 
 import yaml
 
+from twm_driver_emu.driver.constants import Injection, SpeedMode, TrackingMode
+
 SCHEMA = "twm-scenario/1"
 
-TRACKING = {"amplitude_hold": 0, "phase_lock": 1, "fixed_frequency": 2}
-SPEED_MODES = {"open_loop": 0, "via_frequency": 1, "via_phase": 2, "via_amplitude": 3}
-FAULTS = {"sensor_disconnected": 0, "sensor_noisy": 1, "supply_sag": 2, "phase_lost": 3, "amplifier_fault": 4}
+#: Scenario names of DriverCommand's tracking and speed modes and InjectFault's faults -> their codes.
+TRACKING = {mode.name.lower(): int(mode) for mode in TrackingMode}
+SPEED_MODES = {mode.name.lower(): int(mode) for mode in SpeedMode}
+FAULTS = {fault.name.lower(): int(fault) for fault in Injection}
 COOLING = ("natural", "forced_air")
 LOAD_FIELDS = ("constant_torque", "viscous", "stiffness", "spring_zero", "use_topic", "inertia")
 # model parameters holding the load at start, by SetLoad field
