@@ -129,7 +129,7 @@ class _Unbuffered(io.RawIOBase):
 
 def _write_yaml_atomically(path: pathlib.Path, data: Any):
     tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(yaml.safe_dump(data, sort_keys=False, default_flow_style=False))
+    tmp.write_text(yaml.dump(data, Dumper=yaml.CSafeDumper, sort_keys=False, default_flow_style=False))
     os.replace(tmp, path)
 
 

@@ -286,7 +286,7 @@ class Engine:
     def _loop(self):
         plant, schedule = self.plant, self.schedule
         n = int(round(self.scenario.duration * 1e9 / plant.period_ns))
-        clock = time.thread_time  # CPU time of this thread: the split stays meaningful on a busy machine
+        clock = time.perf_counter  # 0.2 us a call (thread_time is a 3.5 us system call here, 4 a tick)
         bar = self._bar()
         try:
             for k in range(n + 1):

@@ -223,7 +223,7 @@ def load_config(preset="usr60", rotor="", path=None):
     path = pathlib.Path(path) if path else CONFIG_DIR / f"{preset}.yaml"
     if not path.is_file():
         raise FileNotFoundError(f"no driver configuration {path} (known presets: {available_presets()})")
-    data = yaml.safe_load(path.read_text())
+    data = yaml.load(path.read_text(), Loader=yaml.CSafeLoader)  # libyaml: ~10x faster than the pure-Python loader
     if data.get("schema") != SCHEMA:
         raise ValueError(f"{path}: schema must be {SCHEMA!r}")
     rotors = {str(k): dict(v or {}) for k, v in (data.get("rotors") or {}).items()}

@@ -524,7 +524,7 @@ def _read(name_or_path: str | Path) -> tuple[dict, str, str]:
         text = res.read_text(encoding="utf-8")
         label, src = str(name_or_path), f"package:presets/{name_or_path}.yaml"
     try:
-        data = yaml.safe_load(text)
+        data = yaml.load(text, Loader=yaml.CSafeLoader)  # libyaml: ~10x faster than the pure-Python loader
     except yaml.YAMLError as exc:
         raise PresetError(f"{label}: not valid YAML: {exc}") from exc
     if not isinstance(data, dict):
