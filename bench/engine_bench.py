@@ -1,7 +1,7 @@
 """The in-process engine (``twm run``): shipped scenarios end to end, recording included.
 
 For ``demo`` (60 s) and ``fig3_41_uncooled`` (600 s): motor time over wall time of ``Engine.run()`` (start-up —
-preset, cached map, numba code — the run and the bag closed), and the CPU time of one 10 ms period split into
+preset, cached map, numba code — the run and the bag closed), and the wall time of one 10 ms period split into
 driver (its inputs, update and outputs), physics (the motor's outputs and its period) and recording (CDR and the
 bag). Each scenario runs ``--runs`` times (default 3); figures are medians, ranges in brackets. Also the whole
 ``twm run demo`` command once per run (interpreter start, imports, the run), for what a user waits.

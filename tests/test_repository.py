@@ -62,6 +62,15 @@ def test_make_demo_runs_twm_demo_after_setup():
     assert lines[-1].rstrip().endswith("twm demo"), r.stdout
 
 
+def test_make_maps_fills_the_cache_a_node_started_by_hand_reads():
+    """`make maps` names no cache directory of its own, so it fills the default one (map_cache.cache_dir)."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MAKE")}
+    r = subprocess.run(["make", "-n", "maps"], cwd=ROOT, capture_output=True, text=True, env=env, timeout=60)
+    assert r.returncode == 0, r.stderr
+    assert "twm maps build" in r.stdout.splitlines()[-1], r.stdout
+    assert "TWM_MAP_CACHE" not in r.stdout and "XDG_CACHE_HOME" not in r.stdout, r.stdout
+
+
 def test_ruff_is_configured_in_exactly_one_place():
     places = [p.name for p in (ROOT / "ruff.toml", ROOT / ".ruff.toml") if p.exists()]
     places += ["pyproject.toml"] if "[tool.ruff" in (ROOT / "pyproject.toml").read_text() else []
