@@ -24,21 +24,17 @@ from __future__ import annotations
 
 import argparse
 import re
-import signal
 import struct
 import sys
 import threading
 import time
 
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
-from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 
 from twm_tools import cdr, ros_qos, ros_types
 from twm_tools.bag_writer import BagWriter
+from twm_tools.ros_session import ros_session
 
 TWM_TOPICS_REGEX = r"^/twm/|^/diagnostics$"
 HIDDEN_TOPICS = {"/rosout", "/parameter_events"}
@@ -280,60 +276,39 @@ def default_output(prefix="record") -> str:
 
 def run(args) -> int:
     """Record until SIGINT/SIGTERM/SIGHUP or ``--duration``; the bag is always finished."""
-    output = args.output or default_output()
-    stop = threading.Event()
-    previous = {}
-
-    def on_signal(signum, frame):
-        stop.set()
-
-    for sig in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
-        previous[sig] = signal.signal(sig, on_signal)
-    context = rclpy.Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node(
-        "twm_recorder", context=context,
-        parameter_overrides=[Parameter("use_sim_time", value=bool(args.use_sim_time))],
-    )
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    try:
-        recorder = Recorder(
-            node, output, topics=args.topics, regex=args.regex, exclude=args.exclude, all_topics=args.all,
-            time_source=args.time_source, chunk_interval=args.chunk_interval, chunk_size=args.chunk_size,
-            fsync=args.fsync,
-        )
-    except (FileExistsError, ValueError, re.error) as exc:
-        sys.stderr.write(f"twm record: {exc}\n")
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-        return 2
-    if not args.quiet:
-        print(f"Recording to {recorder.path} (Ctrl-C to stop)", flush=True)
-    deadline = time.monotonic() + args.duration if args.duration > 0 else None
-    shown = set()
     from tqdm import tqdm
 
-    bar = tqdm(unit="msg", desc="recorded", file=sys.stderr, disable=args.quiet or not sys.stderr.isatty(), leave=False)
-    try:
-        while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
-            executor.spin_once(timeout_sec=0.05)
-            if not args.quiet and len(recorder.topics) != len(shown):
-                for name in sorted(set(recorder.topics) - shown):
-                    tqdm.write(f"  subscribed {name} [{recorder.topics[name]}]", file=sys.stdout)
-                    sys.stdout.flush()
-                shown = set(recorder.topics)
-            if bar.n != recorder.message_count:
-                bar.update(recorder.message_count - bar.n)
-        drain(executor, lambda: recorder.message_count)  # what has arrived is recorded too
-    finally:
-        bar.close()
-        recorder.close()
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+    output = args.output or default_output()
+    with ros_session("twm_recorder", use_sim_time=args.use_sim_time, hangup=True) as ros:
+        try:
+            recorder = Recorder(
+                ros.node, output, topics=args.topics, regex=args.regex, exclude=args.exclude, all_topics=args.all,
+                time_source=args.time_source, chunk_interval=args.chunk_interval, chunk_size=args.chunk_size,
+                fsync=args.fsync,
+            )
+        except (FileExistsError, ValueError, re.error) as exc:
+            sys.stderr.write(f"twm record: {exc}\n")
+            return 2
+        if not args.quiet:
+            print(f"Recording to {recorder.path} (Ctrl-C to stop)", flush=True)
+        deadline = time.monotonic() + args.duration if args.duration > 0 else None
+        shown = set()
+        bar = tqdm(unit="msg", desc="recorded", file=sys.stderr, disable=args.quiet or not sys.stderr.isatty(),
+                   leave=False)
+        try:
+            while not ros.stop.is_set() and (deadline is None or time.monotonic() < deadline):
+                ros.executor.spin_once(timeout_sec=0.05)
+                if not args.quiet and len(recorder.topics) != len(shown):
+                    for name in sorted(set(recorder.topics) - shown):
+                        tqdm.write(f"  subscribed {name} [{recorder.topics[name]}]", file=sys.stdout)
+                        sys.stdout.flush()
+                    shown = set(recorder.topics)
+                if bar.n != recorder.message_count:
+                    bar.update(recorder.message_count - bar.n)
+            drain(ros.executor, lambda: recorder.message_count)  # what has arrived is recorded too
+        finally:
+            bar.close()
+            recorder.close()
     if not args.quiet:
         print(f"Recorded {recorder.summary()} to {recorder.path}", flush=True)
     return 0

@@ -24,17 +24,15 @@ import sys
 import threading
 import time
 
-import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
-from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
 
 from twm_tools import ros_qos, ros_types
 from twm_tools.bag_reader import Bag, BagError
 from twm_tools.recorder import cdr_stamp_ns, stamp_offset
+from twm_tools.ros_session import ros_session
 
 
 def parse_remap(items) -> dict[str, str]:
@@ -297,7 +295,6 @@ def resimulate(args) -> int:
 
 
 def run(args) -> int:
-    import signal
 
     from tqdm import tqdm
 
@@ -309,28 +306,21 @@ def run(args) -> int:
     except (ValueError, BagError) as exc:
         sys.stderr.write(f"twm replay: {exc}\n")
         return 2
-    stop = threading.Event()
-    previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
-    context = rclpy.Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node("twm_replay", context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    try:
+    with ros_session("twm_replay") as ros:
         problems = bag.verify()  # a damaged bag is refused before anything is published
         if problems:
             sys.stderr.write(f"twm replay: {problems[0]}\n")
             return 1
         try:
             replayer = Replayer(
-                node, bag, topics=args.topics, remap=remap, rate=args.rate, start_offset=args.start_offset,
+                ros.node, bag, topics=args.topics, remap=remap, rate=args.rate, start_offset=args.start_offset,
                 loop=args.loop, clock=args.clock is not None, clock_rate=args.clock or 100.0,
                 follow_clock=args.follow_clock,
             )
         except ValueError as exc:
             sys.stderr.write(f"twm replay: {exc}\n")
             return 2
-        if args.wait_for_subscribers > 0 and not replayer.wait_for_subscribers(executor, args.wait_for_subscribers):
+        if args.wait_for_subscribers > 0 and not replayer.wait_for_subscribers(ros.executor, args.wait_for_subscribers):
             sys.stderr.write(f"twm replay: not every topic had a subscriber within {args.wait_for_subscribers} s; going on\n")
         names = ", ".join(replayer.remap.get(t, t) for t in replayer.topics)
         print(f"Replaying {bag.path} ({bag.duration_ns / 1e9:.2f} s) on {names}", flush=True)
@@ -338,8 +328,8 @@ def run(args) -> int:
             replayer.start()
         bar = tqdm(total=round(replayer.total_ns / 1e9, 2), unit="s", disable=args.no_progress, file=sys.stderr,
                    bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s bag time [{elapsed}<{remaining}]")
-        while not stop.is_set() and not replayer.done.is_set():
-            executor.spin_once(timeout_sec=0.05)
+        while not ros.stop.is_set() and not replayer.done.is_set():
+            ros.executor.spin_once(timeout_sec=0.05)
             bar.n = round(replayer.progress_ns / 1e9, 2)
             bar.refresh()
         bar.n = bar.total if replayer.done.is_set() else bar.n
@@ -349,12 +339,6 @@ def run(args) -> int:
         if replayer.error:
             sys.stderr.write(f"twm replay: {replayer.error}\n")
             return 1
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
     return 0
 
 

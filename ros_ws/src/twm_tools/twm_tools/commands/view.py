@@ -3,10 +3,8 @@
 import argparse
 import os
 import pathlib
-import signal
 import subprocess
 import sys
-import threading
 import time
 
 VIEW_HELP = """\
@@ -117,12 +115,10 @@ def run(args):
 
 
 def run_live(args):
-    import rclpy
     import rerun as rr
-    from rclpy.executors import SingleThreadedExecutor
-    from rclpy.signals import SignalHandlerOptions
 
     from twm_tools.rerun_view import LiveView, _free_port, blueprint
+    from twm_tools.ros_session import ros_session
 
     rec = rr.RecordingStream("twm", recording_id=f"twm-live-{time.strftime('%Y%m%d-%H%M%S')}")
     sinks = []
@@ -141,27 +137,16 @@ def run_live(args):
         sys.stderr.write("twm view --live: nothing to send to (use --connect, --save, or a viewer)\n")
         return 2
     rec.set_sinks(*sinks, default_blueprint=blueprint(args.exaggeration))
-    stop = threading.Event()
-    previous = {sig: signal.signal(sig, lambda *_: stop.set()) for sig in (signal.SIGINT, signal.SIGTERM)}
-    context = rclpy.Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node("twm_view_live", context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    view = LiveView(node, rec, preset=args.preset, exaggeration=args.exaggeration)
-    print("Viewing twm topics live (Ctrl-C to stop)", flush=True)
-    deadline = time.monotonic() + args.duration if args.duration > 0 else None
-    try:
-        while not stop.is_set() and (deadline is None or time.monotonic() < deadline):
-            executor.spin_once(timeout_sec=0.05)
-    finally:
-        view.close()
-        rec.flush()
-        rec.disconnect()
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.shutdown(context=context)
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+    with ros_session("twm_view_live") as ros:
+        view = LiveView(ros.node, rec, preset=args.preset, exaggeration=args.exaggeration)
+        print("Viewing twm topics live (Ctrl-C to stop)", flush=True)
+        deadline = time.monotonic() + args.duration if args.duration > 0 else None
+        try:
+            while not ros.stop.is_set() and (deadline is None or time.monotonic() < deadline):
+                ros.executor.spin_once(timeout_sec=0.05)
+        finally:
+            view.close()
+            rec.flush()
+            rec.disconnect()
     print(f"Logged {sum(view.counts.values())} messages" + (f" (saved to {args.save})" if args.save else ""))
     return 0
