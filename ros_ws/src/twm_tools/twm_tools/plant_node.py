@@ -33,7 +33,6 @@ import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-from rclpy.callback_groups import CallbackGroup
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
@@ -43,6 +42,7 @@ from sensor_msgs.msg import JointState, Temperature
 from std_msgs.msg import Float64
 
 from twm_driver_emu.runtime import NODE_PARAMETERS, node_parameters
+from twm_model.node import TakenByTheNode
 from twm_model.runtime import PARAMETERS as MODEL_PARAMETERS
 from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback, MotorState
 from twm_msgs.srv import InjectFault, Reset, SetLoad
@@ -62,19 +62,6 @@ PLANT_PARAMETERS = {
 NOT_PLANT = ("mode", "step_sync", "step_sync_timeout", "peer_timeout", "duration")
 MODEL_TOPICS = {"motor_state": MotorState, "electrical_feedback": ElectricalFeedback, "joint_states": JointState,
                 "temperature": Temperature, "drive_command": DriveCommand}
-
-
-class TakenByTheLoop(CallbackGroup):
-    """Callback group of what the time loop takes itself (the DriverCommands): never run by an executor."""
-
-    def can_execute(self, entity):
-        return False
-
-    def beginning_execution(self, entity):
-        return False
-
-    def ending_execution(self, entity):
-        pass
 
 
 class Motor:
@@ -109,7 +96,7 @@ class Motor:
                            .create_publisher(cls, name, 10) for name, cls in MODEL_TOPICS.items()}
         self.encoders = {topic: cdr.encoder(type_name) for topic, type_name in TOPICS.items()}
         self.sub_command = self.driver_node.create_subscription(DriverCommand, "driver_command", lambda m: None, 100,
-                                                                callback_group=TakenByTheLoop())
+                                                                callback_group=TakenByTheNode())
         self.model_node.create_subscription(Float64, "load_torque", self._on_load_torque, 10)
         self.driver_node.create_service(InjectFault, "inject_fault", self._on_inject_fault)
         self.model_node.create_service(SetLoad, "set_load", self._on_set_load)
