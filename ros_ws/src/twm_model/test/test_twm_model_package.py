@@ -27,13 +27,13 @@ def _setup_kwargs():
 def test_reference_data_and_presets_are_package_data():
     data = _setup_kwargs()["package_data"]["twm_model"]
     assert "physics/data/reference/*.csv" in data
-    assert "physics/presets/*.yaml" in data
+    assert "physics/structure/presets/*.yaml" in data
 
 
 def test_package_data_files_that_exist_are_matched():
     patterns = _setup_kwargs()["package_data"]["twm_model"]
     src = PKG_DIR / "twm_model"
-    for sub, suffix in (("physics/data/reference", ".csv"), ("physics/presets", ".yaml")):
+    for sub, suffix in (("physics/data/reference", ".csv"), ("physics/structure/presets", ".yaml")):
         for f in (src / sub).glob(f"*{suffix}"):
             rel = f.relative_to(src).as_posix()
             assert any(pathlib.PurePosixPath(rel).match(p) for p in patterns), rel
