@@ -17,14 +17,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..steady_state import nonideal_solver
+from ..steady_state import newton, nonideal_solver
 from . import ideal_wave, nonideal_wave
 from .nonideal_wave import WaveGrid
 
 #: The rotor unknowns (Re/Im of Z_rc, Z_rs) and h_r in the non-ideal layout for one order.
 _ROTOR = np.array([4, 5, 6, 7, 8])
-#: Their equations: rotor modal balance and axial force balance (2.66).
-_ROWS = _ROTOR
 #: Backward amplitude ratio used for k₋ of an ideal wave (the limit ρ → 0).
 RHO_LIMIT = 1e-3
 FUNDAMENTAL = WaveGrid((1,), 50, 250)
@@ -90,10 +88,18 @@ def initial_state(prob, amplitude, rho, speed):
     return nonideal_solver.pack(stator_pair(amplitude, rho), np.zeros(2), height, speed)
 
 
-def _jacobian(prob, x, kin, pts):
-    """d(rotor balance, axial balance)/d(rotor states, h_r), carrying only those five derivatives."""
-    resp = nonideal_wave.evaluate(x, kin, pts, prob.surface, prob.interface, prob.omega, jacobian=_ROTOR)
+def _rotor_equations(prob, x, jacobian):
+    """Rotor modal balance and axial force balance (2.66) of the unknowns ``x`` and, if asked, their
+    derivatives with respect to the rotor states and h_r (only those five are carried through the march)."""
+    kin, pts = prob.kinematics
+    resp = nonideal_wave.evaluate(x, kin, pts, prob.surface, prob.interface, prob.omega,
+                                  jacobian=_ROTOR if jacobian else False)
     k_r = prob.lam_r - prob.omega**2
+    zr = x[4:8:2] + 1j * x[5:8:2]
+    modal = k_r * zr - resp.rotor_force[0]
+    res = np.array([modal[0].real, modal[0].imag, modal[1].real, modal[1].imag, resp.axial_force - prob.preload])
+    if not jacobian:
+        return res, None, resp
     d = -resp.d_rotor_force[0]  # (2 modes, 5)
     jac = np.empty((5, 5))
     jac[0:4:2], jac[1:4:2] = d.real, d.imag
@@ -103,11 +109,12 @@ def _jacobian(prob, x, kin, pts):
         jac[2 * b, 2 * b + 1] -= k_r[b].imag
         jac[2 * b + 1, 2 * b + 1] += k_r[b].real
     jac[4] = resp.d_axial_force
-    return jac
+    return res, jac, resp
 
 
 def solve(prob, amplitude, rho, speed, x0=None, tol=1e-9, max_iter=30):
-    """Slaved rotor and height for a given stator wave and speed (Newton on 5 unknowns).
+    """Slaved rotor and height for a given stator wave and speed (:func:`~..steady_state.newton.solve` on
+    5 unknowns).
 
     Parameters
     ----------
@@ -134,30 +141,19 @@ def solve(prob, amplitude, rho, speed, x0=None, tol=1e-9, max_iter=30):
     x_scale = np.array([amplitude] * 4 + [height_scale])
     force = max(abs(prob.lam_r[0] - prob.omega**2) * amplitude, 1e-30)
     r_scale = np.array([force] * 4 + [prob.preload])
-    converged = False
-    kin, pts = prob.kinematics
-    for _ in range(max_iter):
-        res, _, resp = nonideal_solver.residual(prob, x, jacobian=False)
-        f = res[_ROWS] / r_scale
-        if np.max(np.abs(f)) < tol:
-            converged = True
-            break
-        j = _jacobian(prob, x, kin, pts) * x_scale[None, :] / r_scale[:, None]
-        step = np.linalg.solve(j, -f) * x_scale
-        t = 1.0
-        norm = np.linalg.norm(f)
-        while t > 1.0 / 64:
-            trial = x.copy()
-            trial[_ROTOR] += t * step
-            t_res, _, _ = nonideal_solver.residual(prob, trial, jacobian=False)
-            if np.linalg.norm(t_res[_ROWS] / r_scale) < norm:
-                break
-            t *= 0.5
-        x[_ROTOR] += t * step
+
+    def equations(sub, jacobian):
+        full = x.copy()
+        full[_ROTOR] = sub
+        return _rotor_equations(prob, full, jacobian)
+
+    out = newton.solve(equations, x[_ROTOR], x_scale, r_scale, tol=tol, max_iter=max_iter)
+    x[_ROTOR] = out.x
+    resp = out.response
     plus, minus = amplitude, rho_eval * amplitude
     fs = resp.stator_force[0]
     f_plus, f_minus = 0.5 * (fs[0] + 1j * fs[1]), 0.5 * (fs[0] - 1j * fs[1])
-    zr = nonideal_solver.NonIdealSolution(x, resp, None, converged, 0, 0, 0.0, "").rotor(1)[0]
+    zr = x[4:8:2] + 1j * x[5:8:2]
     b_plus, b_minus = 0.5 * (zr[0] + 1j * zr[1]), 0.5 * (zr[0] - 1j * zr[1])
     faces = prob.surface.faces
     loss_rotor = faces * prob.omega * float(np.mean(prob.lam_r.imag)) * 0.5 * float(np.sum(np.abs(zr) ** 2))
@@ -166,7 +162,7 @@ def solve(prob, amplitude, rho, speed, x0=None, tol=1e-9, max_iter=30):
         r_forward=complex(b_plus / plus), r_backward=complex(b_minus / minus), torque=resp.torque,
         height=float(x[-2]), loss_normal=resp.loss_normal, loss_shear=resp.loss_shear,
         loss_friction=resp.loss_friction, loss_rotor=loss_rotor, contact_fraction=resp.contact_fraction,
-        stick_fraction=resp.stick_fraction, converged=converged, state=x)
+        stick_fraction=resp.stick_fraction, converged=out.converged, state=x)
 
 
 def solve_ideal(prob, kin, amplitude, speed, y0=None, tol=1e-9, max_iter=30):
@@ -195,20 +191,19 @@ def solve_ideal(prob, kin, amplitude, speed, y0=None, tol=1e-9, max_iter=30):
     k_r = prob.lam_r - prob.omega**2
     scale = np.array([amplitude, amplitude, height_scale])
     r_scale = np.array([abs(k_r) * amplitude] * 2 + [prob.preload])
-    converged = False
-    for _ in range(max_iter):
+
+    def equations(y, _):
         resp = ideal_wave.evaluate((amplitude, y[0], y[1], y[2], speed), kin, surface, prob.interface, prob.omega)
         rot = k_r * (y[0] + 1j * y[1]) - resp.rotor_force
         res = np.array([rot.real, rot.imag, resp.axial_force - prob.preload])
-        f = res / r_scale
-        if np.max(np.abs(f)) < tol:
-            converged = True
-            break
         d = -resp.d_rotor_force[1:4]
         jac = np.array([[k_r.real + d[0].real, -k_r.imag + d[1].real, d[2].real],
                         [k_r.imag + d[0].imag, k_r.real + d[1].imag, d[2].imag],
                         list(resp.d_axial_force[1:4])])
-        y = y + np.linalg.solve(jac * scale[None, :] / r_scale[:, None], -f) * scale
+        return res, jac, resp
+
+    out = newton.solve(equations, y, scale, r_scale, tol=tol, max_iter=max_iter)
+    y, resp, converged = out.x, out.response, out.converged
     faces = surface.faces
     rotor = y[0] + 1j * y[1]
     loss_rotor = faces * prob.omega * float(prob.lam_r.imag) * abs(rotor) ** 2  # both modes: |Z|² = 2|a|²

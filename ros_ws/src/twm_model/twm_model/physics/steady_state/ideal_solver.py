@@ -10,8 +10,8 @@ The residual (2.76), reduced by (5.17), is
     (λ_r - ω²) a_r            - F_r(A, a_r, h_r, Ω) = 0
     <f_int> - f_preload = 0,   <τ_int> - τ_load - γ_ω Ω = 0          (2.66)
 
-solved by Newton's method with the Jacobian carried through the contact time march, scaled unknowns and a
-backtracking line search.
+solved by the shared Newton iteration (:mod:`.newton`) with the Jacobian carried through the contact time
+march.
 """
 
 from dataclasses import dataclass, replace
@@ -21,12 +21,11 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..contact import ideal_wave
+from . import newton
 
 #: Default relative size of the numerical rotational damping γ_ω of (2.40): γ_ω Ω at the free-wave
 #: surface speed is this fraction of the friction-limited torque (thesis: negligible, <0.1 % of metrics).
 GAMMA_FRACTION = 1e-4
-_WINDOW = 4  # non-monotone line-search memory [iterations]
-_MIN_STEP = 1.0 / 64
 
 
 @dataclass(frozen=True)
@@ -220,11 +219,7 @@ def initial_guess(problem):
 
 
 def solve(problem, y0=None, tol=1e-9, max_iter=40):
-    """Newton's method with a non-monotone backtracking line search on the scaled residual.
-
-    The contact function is only piecewise smooth (stick/slip and contact switch at discrete time
-    steps), so a full Newton step may briefly raise the residual; steps are accepted when the scaled
-    residual 2-norm falls below the largest of the last few (Grippo-Lampariello-Lucidi).
+    """Newton's method (:func:`.newton.solve`) on the scaled residual.
 
     Parameters
     ----------
@@ -244,45 +239,17 @@ def solve(problem, y0=None, tol=1e-9, max_iter=40):
     """
     x_scale, r_scale = _scales(problem)
     y = np.array(initial_guess(problem) if y0 is None else y0, dtype=float)
-    res, jac, resp = residual(problem, y)
-    history = [np.linalg.norm(res / r_scale)]
-    message = "maximum iterations reached"
-    it = 0
-    for it in range(1, max_iter + 1):
-        if np.max(np.abs(res / r_scale)) < tol:
-            message = "converged"
-            it -= 1
-            break
-        j_scaled = jac * x_scale[None, :] / r_scale[:, None]
-        try:
-            step = -np.linalg.solve(j_scaled, res / r_scale) * x_scale
-        except np.linalg.LinAlgError:
-            message = "singular Jacobian"
-            break
-        reference = max(history[-_WINDOW:])
-        t = 1.0
-        accepted = None
-        while t >= _MIN_STEP:
-            trial = y + t * step
-            if trial[0] > 0.0:
-                t_res, t_jac, t_resp = residual(problem, trial)
-                t_norm = np.linalg.norm(t_res / r_scale)
-                if t_norm < (1.0 - 1e-4 * t) * reference:
-                    accepted = (trial, t_res, t_jac, t_resp, t_norm)
-                    break
-            t *= 0.5
-        if accepted is None:
-            message = "no steady state found from this start (line search failed)"
-            break
-        y, res, jac, resp, norm = accepted
-        history.append(norm)
-    norm = float(np.max(np.abs(res / r_scale)))
-    converged = norm < tol and (problem.load_torque <= 0.0 or y[5] < 0.0)
-    if norm < tol and not converged:
+    out = newton.solve(lambda x, _: residual(problem, x), y, x_scale, r_scale, tol=tol, max_iter=max_iter,
+                       admissible=lambda x: x[0] > 0.0)
+    y, message = out.x, out.message
+    if message == "line search failed":
+        message = "no steady state found from this start (line search failed)"
+    converged = out.converged and (problem.load_torque <= 0.0 or y[5] < 0.0)
+    if out.converged and not converged:
         message = "rotor driven backward: load exceeds the contact's capacity"
     return IdealSolution(amplitude=float(y[0]), forcing_phase=float(y[1]), rotor=complex(y[2], y[3]),
-                         height=float(y[4]), speed=float(y[5]), response=resp, converged=bool(converged),
-                         iterations=it, residual=norm, message=message)
+                         height=float(y[4]), speed=float(y[5]), response=out.response, converged=bool(converged),
+                         iterations=out.iterations, residual=out.norm, message=message)
 
 
 def solve_by_preload(problem, start=0.05, max_halvings=6):

@@ -5,9 +5,9 @@ The residual is (2.76) with Fourier series truncated to the odd orders of a :cla
     (Λ_s - n²ω² I) Z_s⁽ⁿ⁾ - Θ̃ V⁽ⁿ⁾ - F_s⁽ⁿ⁾ = 0,    (Λ_r - n²ω² I) Z_r⁽ⁿ⁾ - F_r⁽ⁿ⁾ = 0
     <f_int> - f_preload = 0,    <τ_int> - d τ_load - γ_ω Ω = 0          (2.66)
 
-with split, complex eigenvalues Λ = diag(λ_c, λ_s) (5.10). Unknowns are scaled; Newton steps use the
-Jacobian carried through the contact march, and between Jacobian evaluations Broyden's update keeps the
-iteration cheap (a warm start reuses the neighbour's Jacobian). The thesis's fsolve took ~30 min a point
+with split, complex eigenvalues Λ = diag(λ_c, λ_s) (5.10), solved by the shared iteration of
+:mod:`.newton`: Newton steps with the Jacobian carried through the contact march, Broyden's update between
+Jacobian evaluations (a warm start reuses the neighbour's Jacobian). The thesis's fsolve took ~30 min a point
 and often failed; :func:`solve_path` reaches hard cases by continuation from the ideal solution.
 """
 
@@ -18,9 +18,7 @@ import numpy as np
 
 from ..contact import nonideal_wave
 from ..contact.nonideal_wave import PER_ORDER
-
-_WINDOW = 4
-_MIN_STEP = 1.0 / 64
+from . import newton
 
 
 @dataclass(frozen=True)
@@ -183,7 +181,7 @@ def scales(problem, amplitude, speed_scale):
 
 
 def solve(problem, x0, x_scale, r_scale, jacobian=None, tol=1e-8, max_iter=60):
-    """Newton/Broyden iteration with a non-monotone line search on the scaled residual.
+    """Newton/Broyden iteration (:func:`.newton.solve`) on the scaled residual.
 
     Parameters
     ----------
@@ -203,63 +201,15 @@ def solve(problem, x0, x_scale, r_scale, jacobian=None, tol=1e-8, max_iter=60):
         A converged speed on the wrong side of zero for the intended direction is reported as not
         converged: the load exceeds what the contact can carry (stall).
     """
-    x = np.array(x0, float)
-    evaluations = 0
-    if jacobian is None:
-        res, jac, resp = residual(problem, x)
-        jac_s = jac * x_scale[None, :] / r_scale[:, None]
-        evaluations += 1
-    else:
-        res, _, resp = residual(problem, x, jacobian=False)
-        jac_s = jacobian
-    f = res / r_scale
-    history = [np.linalg.norm(f)]
-    message = "maximum iterations reached"
-    it = 0
-    fresh = jacobian is None
-    while it < max_iter:
-        if np.max(np.abs(f)) < tol:
-            message = "converged"
-            break
-        it += 1
-        try:
-            step = -np.linalg.solve(jac_s, f)
-        except np.linalg.LinAlgError:
-            step = None
-        accepted = None
-        if step is not None:
-            reference = max(history[-_WINDOW:])
-            t = 1.0
-            while t >= _MIN_STEP:
-                trial = x + t * step * x_scale
-                t_res, _, t_resp = residual(problem, trial, jacobian=False)
-                t_f = t_res / r_scale
-                if np.linalg.norm(t_f) < (1.0 - 1e-4 * t) * reference:
-                    accepted = (t, trial, t_f, t_resp)
-                    break
-                t *= 0.5
-        if accepted is None:
-            if fresh:
-                message = "line search failed" if step is not None else "singular Jacobian"
-                break
-            res, jac, resp = residual(problem, x)  # Broyden estimate went stale: refresh it
-            jac_s = jac * x_scale[None, :] / r_scale[:, None]
-            evaluations += 1
-            fresh = True
-            continue
-        t, x_new, f_new, resp = accepted
-        s = t * step
-        y = f_new - f
-        jac_s = jac_s + np.outer(y - jac_s @ s, s) / (s @ s)  # good Broyden update
-        fresh = False
-        x, f = x_new, f_new
-        history.append(np.linalg.norm(f))
-    norm = float(np.max(np.abs(f)))
-    converged = norm < tol and (problem.load_torque <= 0.0 or problem.direction * x[-1] > 0.0)
-    if norm < tol and not converged:
+    out = newton.solve(lambda x, jac: residual(problem, x, jac), x0, x_scale, r_scale, jacobian=jacobian,
+                       broyden=True, tol=tol, max_iter=max_iter)
+    x, message = out.x, out.message
+    converged = out.converged and (problem.load_torque <= 0.0 or problem.direction * x[-1] > 0.0)
+    if out.converged and not converged:
         message = "rotor driven backward: load exceeds the contact's capacity"
-    return NonIdealSolution(x=x, response=resp, jacobian=jac_s, converged=bool(converged), iterations=it,
-                            jacobian_evaluations=evaluations, residual=norm, message=message)
+    return NonIdealSolution(x=x, response=out.response, jacobian=out.jacobian, converged=bool(converged),
+                            iterations=out.iterations, jacobian_evaluations=out.jacobian_evaluations,
+                            residual=out.norm, message=message)
 
 
 def reorder(x, old_orders, new_orders):
