@@ -3,13 +3,13 @@
 import numpy as np
 import pytest
 
-from twm_model.physics.contact.interface import Interface, Kinematics, march, simpson_weights
+from twm_model.physics.contact.interface import Interface, Kinematics, march, periodic_derivative, simpson_weights
 
 
-def _kinematics(time_fn, n_steps, omega, overlap=(0, 0.0), rate=(0, 0.0), delta=(0, 0.0), delta_rate=(0, 0.0)):
+def _kinematics(time_fn, n_steps, omega, overlap=(0, 0.0), rate=(0, 0.0), delta=(0, 0.0)):
     """One point, one unknown (x = 1): each quantity is coefficient × time_fn[index]."""
-    fn = np.array([[overlap[0]], [rate[0]], [delta[0]], [delta_rate[0]]])
-    coef = np.array([overlap[1], rate[1], delta[1], delta_rate[1]], float).reshape(4, 1, 1)
+    fn = np.array([[overlap[0]], [rate[0]], [delta[0]]])
+    coef = np.array([overlap[1], rate[1], delta[1]], float).reshape(3, 1, 1)
     phase = 2 * np.pi * np.arange(n_steps, 2 * n_steps) / n_steps
     proj = np.vstack([np.ones(n_steps), np.exp(-1j * phase)]) / n_steps
     return Kinematics(time_fn, fn, coef, proj, 2 * np.pi / (omega * n_steps))
@@ -18,21 +18,21 @@ def _kinematics(time_fn, n_steps, omega, overlap=(0, 0.0), rate=(0, 0.0), delta=
 def _single_point(overlap, delta, n_steps, omega):
     """Constant overlap [m] and δ = delta·cos(ωt) [m]."""
     phase = 2 * np.pi * np.arange(2 * n_steps) / n_steps
-    time_fn = np.vstack([np.ones(2 * n_steps), np.cos(phase), -omega * np.sin(phase)])
-    return _kinematics(time_fn, n_steps, omega, overlap=(0, overlap), delta=(1, delta), delta_rate=(2, delta))
+    time_fn = np.vstack([np.ones(2 * n_steps), np.cos(phase)])
+    return _kinematics(time_fn, n_steps, omega, overlap=(0, overlap), delta=(1, delta))
 
 
 @pytest.mark.parametrize("amplitude_ratio", [1.5, 3.0, 10.0])
 def test_jenkins_loop_area(amplitude_ratio):
     """With a negligible damper the shear element is a Jenkins element (spring + Coulomb slider): the
-    energy per cycle is the loop area 4 f_max (X - f_max/k)."""
+    energy per cycle is the loop area 4 f_max (X - f_max/k), dissipated by the slider (5.36)."""
     omega, k_n, k_t, mu = 2 * np.pi * 40e3, 6e12, 1.5e12, 0.14
     overlap = 5e-8
     f_max = mu * k_n * overlap
     amp = amplitude_ratio * f_max / k_t
     iface = Interface(k_n=k_n, c_n=0.0, k_t=k_t, c_t=1e-9 * k_t / omega, mu=mu)
     pts = march(_single_point(overlap, amp, 4000, omega), np.array([1.0]), iface)
-    energy = pts.slip_power[0] * 2 * np.pi / omega
+    energy = pts.friction_power[0] * 2 * np.pi / omega
     expected = 4 * f_max * (amp - f_max / k_t)
     assert energy == pytest.approx(expected, rel=2e-3)
     # after each reversal it sticks until δ has moved back by 2 f_max / k
@@ -48,7 +48,9 @@ def test_no_slip_below_friction_limit():
     pts = march(_single_point(overlap, amp, 2000, omega), np.array([1.0]),
                 Interface(k_n=k_n, c_n=0.0, k_t=k_t, c_t=c_t, mu=mu))
     assert pts.stick[0] == pytest.approx(1.0)
-    assert pts.slip_power[0] == pytest.approx(0.5 * c_t * omega**2 * amp**2, rel=5e-3)
+    assert pts.friction_power[0] == 0.0
+    shear = np.mean(periodic_derivative(pts.v_c, omega) * pts.f_v)  # (5.35), as ideal_wave.evaluate takes it
+    assert shear == pytest.approx(0.5 * c_t * omega**2 * amp**2, rel=5e-3)
 
 
 def test_no_tension():

@@ -81,7 +81,7 @@ def test_energy_balance_with_voltage_harmonics(synthetic_motor):
     drive = Drive(150.0, 140.0, 40.8e3, np.deg2rad(80), harmonics=((3, 15.0, 0.3, 12.0, 1.2),))
     op = nonideal.operating_point(_split(synthetic_motor(), 178.0), drive, 0.25, GRID)
     assert op.converged
-    assert op.balance_error < 1e-6
+    assert op.balance_error < 5e-3  # the march's O(Δt), see test_ideal_solver
     voltage_only = nonideal.operating_point(_split(synthetic_motor(), 178.0), Drive(150.0, 140.0, 40.8e3,
                                                                                     np.deg2rad(80)), 0.25, GRID)
     assert abs(op.input_power - voltage_only.input_power) > 1e-3 * op.input_power  # the harmonic draws power

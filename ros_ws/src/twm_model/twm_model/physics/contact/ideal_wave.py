@@ -142,13 +142,11 @@ def kinematics(surface, omega, n_steps=250):
     # Unknowns:          A                p               q               h_r        Ω
     fn = np.array([[cos, cos, sin, one, one],      # Δw
                    [sin, sin, cos, one, one],      # Δẇ
-                   [sin, sin, cos, one, time],     # δ
-                   [cos, cos, sin, one, one]])     # δ̇
+                   [sin, sin, cos, one, time]])    # δ
     coef = np.array([
         [ws, -wr, wr, zero - 1.0, zero],
         [-omega * ws, omega * wr, omega * wr, zero, zero],
         [-vs, vr, vr, zero, -surface.r],
-        [-omega * vs, omega * vr, -omega * vr, zero, -surface.r],
     ]).transpose(0, 2, 1)
     last = phase[n_steps:]
     projection = np.vstack([np.ones(n_steps), np.exp(-1j * last)]) / n_steps
@@ -190,7 +188,6 @@ def evaluate(x, kin, surface, interface, omega, profiles=False):
     stator = -faces * area * surface.w_s, 1j * faces * area * surface.vt_s
     shear = periodic_derivative(pts.v_c, omega)
     loss_shear = faces * area @ np.mean(shear * pts.f_v, axis=1)
-    loss_slip = faces * area @ pts.slip_power
     contact_area = area @ pts.contact
     out_profiles = None
     if profiles:
@@ -212,7 +209,7 @@ def evaluate(x, kin, surface, interface, omega, profiles=False):
         d_rotor_force=rotor[0] @ d_fw1 + rotor[1] @ d_fv1,
         d_axial_force=area @ d_fw0, d_torque=faces * (area * surface.r) @ d_fv0,
         loss_normal=float(faces * area @ pts.normal_power), loss_shear=float(loss_shear),
-        loss_friction=float(loss_slip - loss_shear),
+        loss_friction=float(faces * area @ pts.friction_power),
         contact_fraction=float(contact_area / area.sum()),
         stick_fraction=float(area @ pts.stick / contact_area) if contact_area > 0 else 0.0,
         profiles=out_profiles,

@@ -63,10 +63,10 @@ class Interface:
 
 @jit
 def _march(values, time_fn, fn, coef, proj_re, proj_im, k_n, c_n, k_t, c_t, mu, dt, active,
-           g_w, g_v, dg_w, dg_v, loss_normal, loss_slip, contact, stick_frac, f_w_last, f_v_last, v_c_last,
-           stick_last):
-    # values[q, j, k]: quantity q of point j at step k (0 overlap Δw, 1 its rate, 2 tangential δ, 3 its
-    # rate); their derivatives are coef[q, j, m] * time_fn[fn[q, m], k] (one time function per unknown),
+           g_w, g_v, dg_w, dg_v, loss_normal, loss_friction, contact, stick_frac, f_w_last, f_v_last,
+           v_c_last, stick_last):
+    # values[q, j, k]: quantity q of point j at step k (0 overlap Δw, 1 its rate, 2 tangential δ); their
+    # derivatives are coef[q, j, m] * time_fn[fn[q, m], k] (one time function per unknown),
     # carried for the unknowns listed in ``active`` only.
     n_points = coef.shape[1]
     n_dof = coef.shape[2]
@@ -87,7 +87,7 @@ def _march(values, time_fn, fn, coef, proj_re, proj_im, k_n, c_n, k_t, c_t, mu, 
     dfv_last = np.zeros((n_last, n_d))
     for j in range(n_points):
         loss_normal[j] = 0.0
-        loss_slip[j] = 0.0
+        loss_friction[j] = 0.0
         contact[j] = 0.0
         stick_frac[j] = 0.0
         ov_prev = 0.0
@@ -97,7 +97,6 @@ def _march(values, time_fn, fn, coef, proj_re, proj_im, k_n, c_n, k_t, c_t, mu, 
             ov = values[0, j, k]
             rate = values[1, j, k]
             delta = values[2, j, k]
-            drate = values[3, j, k]
             for a in range(n_d):
                 m = active[a]
                 d_ov[a] = coef[0, j, m] * time_fn[fn[0, m], k]
@@ -151,6 +150,7 @@ def _march(values, time_fn, fn, coef, proj_re, proj_im, k_n, c_n, k_t, c_t, mu, 
                 for m in range(n_d):
                     d_fv[m] = sign * mu * d_fw[m]
                     d_vc[m] = (c_t * d_vc[m] + dt * d_fv[m]) * relax
+            slip_before = slip
             slip = delta - vc
             for m in range(n_d):
                 d_slip[m] = d_delta[m] - d_vc[m]
@@ -164,7 +164,8 @@ def _march(values, time_fn, fn, coef, proj_re, proj_im, k_n, c_n, k_t, c_t, mu, 
                     dfw_last[i, a] = d_fw[a]
                     dfv_last[i, a] = d_fv[a]
                 loss_normal[j] += rate * f_w
-                loss_slip[j] += drate * f_v
+                if not sticking:  # the increment has the sign of f_v (2.52)-(2.53); max() drops rounding
+                    loss_friction[j] += max(f_v * (slip - slip_before), 0.0) / dt
                 contact[j] += weight
                 if sticking and weight > 0.0:
                     stick_frac[j] += weight
@@ -173,7 +174,7 @@ def _march(values, time_fn, fn, coef, proj_re, proj_im, k_n, c_n, k_t, c_t, mu, 
                 v_c_last[j, i] = vc
                 stick_last[j, i] = sticking and weight > 0.0
         loss_normal[j] /= n_last
-        loss_slip[j] /= n_last
+        loss_friction[j] /= n_last
         contact[j] /= n_last
         stick_frac[j] /= n_last
         # Projections of the last period (Fourier coefficients) and of its derivatives.
@@ -197,10 +198,10 @@ class Kinematics:
     ----------
     time_fn : ndarray, shape (n_fn, n_steps)
         Time functions on the march grid (two periods).
-    fn : ndarray of int, shape (4, n_dof)
-        Time function of each unknown in the four quantities: overlap Δw = w_s - (w_r + h_r) (2.42) [m],
-        its rate [m/s], the relative tangential displacement δ = v_s - (v_r + α_r r) (2.45) [m], its rate.
-    coef : ndarray, shape (4, n_points, n_dof)
+    fn : ndarray of int, shape (3, n_dof)
+        Time function of each unknown in the three quantities: overlap Δw = w_s - (w_r + h_r) (2.42) [m],
+        its rate [m/s] and the relative tangential displacement δ = v_s - (v_r + α_r r) (2.45) [m].
+    coef : ndarray, shape (3, n_points, n_dof)
         Coefficients of each unknown in those quantities at each point.
     projection : ndarray, shape (n_proj, n_last), complex
         Weights turning last-period samples into Fourier coefficients (including 1/n_last).
@@ -215,10 +216,10 @@ class Kinematics:
     dt: float
 
     def values(self, x):
-        """The four quantities at every point and step for unknowns ``x``, shape (4, n_points, n_steps)."""
+        """The three quantities at every point and step for unknowns ``x``, shape (3, n_points, n_steps)."""
         n_fn = self.time_fn.shape[0]
-        out = np.empty((4, self.coef.shape[1], self.time_fn.shape[1]))
-        for q in range(4):
+        out = np.empty((3, self.coef.shape[1], self.time_fn.shape[1]))
+        for q in range(3):
             per_fn = np.zeros((self.coef.shape[1], n_fn))
             np.add.at(per_fn.T, self.fn[q], (self.coef[q] * x).T)
             np.matmul(per_fn, self.time_fn, out=out[q])
@@ -235,8 +236,11 @@ class PointResponse:
         Projections (Fourier coefficients) of the normal pressure f_w and traction f_v [Pa].
     dg_w, dg_v : ndarray, shape (n_points, n_proj, n_dof), complex, or None
         Their derivatives with respect to the unknowns (None without ``jacobian``).
-    normal_power, slip_power : ndarray, shape (n_points,)
-        <Δẇ f_w> and <(v̇_s - v̇_r - Ω r) f_v> per unit area [W/m^2].
+    normal_power : ndarray, shape (n_points,)
+        <Δẇ f_w> (5.34) per unit area [W/m^2].
+    friction_power : ndarray, shape (n_points,)
+        <Δv̇ f_v> (5.36) of the march's own slip increments, Σ f_v (Δv^k - Δv^(k-1)) / (n dt) [W/m^2]: in a
+        slipping step the increment has the sign of f_v (2.52)-(2.53), so it is never negative.
     contact, stick : ndarray, shape (n_points,)
         Time fractions in contact and sticking in contact [-].
     f_w, f_v, v_c, sticking : ndarray, shape (n_points, n_last)
@@ -248,7 +252,7 @@ class PointResponse:
     dg_w: np.ndarray
     dg_v: np.ndarray
     normal_power: np.ndarray
-    slip_power: np.ndarray
+    friction_power: np.ndarray
     contact: np.ndarray
     stick: np.ndarray
     f_w: np.ndarray

@@ -96,8 +96,8 @@ def kinematics(surface, omega, grid):
         fns += [np.cos(n * phase), np.sin(n * phase)]
     one, time = 0, 1
     n_dof = grid.n_dof
-    fn = np.zeros((4, n_dof), dtype=np.int64)
-    coef = np.zeros((4, pts.radius.size, n_dof))
+    fn = np.zeros((3, n_dof), dtype=np.int64)
+    coef = np.zeros((3, pts.radius.size, n_dof))
     c, s = pts.cos, pts.sin
     bodies = ((surface.w_s[pts.radius], surface.vt_s[pts.radius], 1.0),
               (surface.w_r[pts.radius], surface.vt_r[pts.radius], -1.0))
@@ -111,18 +111,16 @@ def kinematics(surface, omega, grid):
             v_shape = sign * np.array([vt * s, vt * s, -vt * c, -vt * c])
             # Re(Z e^{inφ}) = X cos nφ - Y sin nφ; d/dt = -nω (X sin nφ + Y cos nφ)
             fn[0, idx] = fn[2, idx] = [cos_n, sin_n, cos_n, sin_n]
-            fn[1, idx] = fn[3, idx] = [sin_n, cos_n, sin_n, cos_n]
+            fn[1, idx] = [sin_n, cos_n, sin_n, cos_n]
             coef[0, :, idx] = w_shape * np.array([1, -1, 1, -1])[:, None]
             coef[2, :, idx] = v_shape * np.array([1, -1, 1, -1])[:, None]
             coef[1, :, idx] = -n * omega * w_shape
-            coef[3, :, idx] = -n * omega * v_shape
     height, speed = n_dof - 2, n_dof - 1
     r = surface.r[pts.radius]
     fn[:, height] = one
     coef[0, :, height] = -1.0
-    fn[0, speed], fn[1, speed], fn[2, speed], fn[3, speed] = one, one, time, one
+    fn[0, speed], fn[1, speed], fn[2, speed] = one, one, time
     coef[2, :, speed] = -r
-    coef[3, :, speed] = -r
     last = phase[n_steps:]
     projection = np.vstack([np.ones(n_steps)] + [np.exp(-1j * n * last) for n in orders]) / n_steps
     return Kinematics(np.vstack(fns), fn, coef, projection, dt), pts
@@ -195,7 +193,7 @@ def evaluate(x, kin, pts, surface, interface, omega, jacobian=True):
         stator_force=stator, rotor_force=rotor, axial_force=float(a @ resp.g_w[:, 0].real),
         torque=float(faces * (a * r) @ resp.g_v[:, 0].real), d_stator_force=d_stator, d_rotor_force=d_rotor,
         d_axial_force=d_axial, d_torque=d_torque, loss_normal=float(faces * a @ resp.normal_power),
-        loss_shear=float(loss_shear), loss_friction=float(faces * a @ resp.slip_power - loss_shear),
+        loss_shear=float(loss_shear), loss_friction=float(faces * a @ resp.friction_power),
         contact_fraction=float(contact_area / a.sum()),
         stick_fraction=float(a @ resp.stick / contact_area) if contact_area > 0 else 0.0,
     )
