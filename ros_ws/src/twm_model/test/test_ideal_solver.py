@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from twm_model.physics.drive import Drive
+from twm_model.physics.steady_state import curves, ideal_solver
 from twm_model.physics.steady_state import ideal as steady_state
-from twm_model.physics.steady_state import ideal_solver
 
 DRIVE = Drive.symmetric(150.0, 40.8e3)
 
@@ -35,26 +35,37 @@ def test_jacobian_matches_finite_differences(torque, synthetic_motor):
 @pytest.mark.parametrize("two_sided", [False, True])
 @pytest.mark.parametrize("direction", [1, -1])
 def test_energy_balance_closes(two_sided, direction, synthetic_motor):
-    """P_in = P_out + Σ losses (5.39) at every converged point of a curve."""
+    """P_in = P_out + Σ losses (5.39) at every point of a curve, within the march's time discretisation: each
+    contact loss is integrated from the march itself (never negative), so the sum closes to O(Δt), < 0.5 %."""
     motor = synthetic_motor(two_sided=two_sided)
-    curve = steady_state.torque_curve(motor, Drive.symmetric(150.0, 40.8e3, direction), np.linspace(0, 1.2, 13))
-    good = [op for op in curve if op.converged]
-    assert len(good) >= 5
-    for op in good:
-        assert op.balance_error < 1e-6
+    drive = Drive.symmetric(150.0, 40.8e3, direction)
+    curve = curves.speed_torque_curves(motor, drive)[0]
+    assert len(curve.points) >= 5
+    for op in curve.points:
+        assert op.balance_error < 5e-3
         assert op.input_power > 0 and op.losses.stator > 0 and op.losses.polymer_normal > 0
         assert op.losses.numerical < 1e-3 * op.input_power  # γ_ω is negligible (2.2.2)
         assert np.sign(op.speed) == direction  # phase_b = +π/2 gives positive speed here
 
 
 def test_speed_falls_and_slip_grows_with_torque(synthetic_motor):
-    curve = steady_state.torque_curve(synthetic_motor(), DRIVE, np.linspace(0, 0.6, 7))
-    speeds = [op.speed for op in curve]
-    assert all(op.converged for op in curve)
-    assert np.all(np.diff(speeds) < 0)
-    assert curve[0].stick_fraction > 0.9 > 0.5 > curve[-1].stick_fraction  # 5.4: sticks at no load
-    friction = [op.losses.friction for op in curve]
-    assert np.all(np.diff(friction) > 0)
+    curve = curves.speed_torque_curves(synthetic_motor(), DRIVE)[0]
+    points = [op for op in curve.points if op.load_torque <= 0.6]
+    assert len(points) >= 7 and curve.stable.all()
+    assert np.all(np.diff([op.speed for op in points]) < 0)
+    assert points[0].stick_fraction > 0.9 > 0.5 > points[-1].stick_fraction  # 5.4: sticks at no load
+    # 5.6: friction "starts out low" (a sliver of slip at no load) and grows with the slip region
+    friction = np.array([op.losses.friction for op in points])
+    assert 0.0 <= friction[0] < 0.01 * friction[-1]
+    assert np.all(np.diff(friction[[op.load_torque >= 0.1 for op in points]]) > 0)
+
+
+def test_friction_loss_is_not_negative_where_the_contact_sticks(synthetic_motor):
+    """At no load almost all of the contact sticks; the friction loss (5.36) there is small and positive.
+    Taken as the difference of the analytic slip power and the spectral shear loss it came out at -0.8 mW."""
+    op = steady_state.operating_point(synthetic_motor(), DRIVE, 0.0)
+    assert op.stick_fraction > 0.9
+    assert 0.0 < op.losses.friction < 1e-2
 
 
 def test_stall_is_reported_not_raised(synthetic_motor):

@@ -54,7 +54,7 @@ def test_non_ideal_curves_coincide_with_the_ideal_ones_at_the_higher_frequencies
           "peak efficiency [%]")
     for f in (41.7e3, 42.5e3, 43.5e3):
         drive = Drive.symmetric(150.0, f)
-        a, b = validation.ideal_curve(ideal, drive, 16), validation.nonideal_curve(split, drive, 16)
+        a, b = validation.ideal_curve(ideal, drive), validation.nonideal_curve(split, drive)
         rows[f] = (a, b)
         print(f"  {f / 1e3:.1f}  {a.no_load_speed / RPM:6.1f} / {b.no_load_speed / RPM:6.1f}"
               f"  {100 * a.stall_torque:5.1f} / {100 * b.stall_torque:5.1f}"

@@ -13,11 +13,12 @@ from ..physics.structure.presets import PresetError, load_preset
 from .validation import NCM, RPM, ideal_curve, nonideal_curve
 
 
-def compute(preset, rotor, voltage, frequencies, nonideal=False, n_points=40):
-    """Curves {frequency [Hz]: validation.Curve} at drive amplitude ``voltage`` [V peak]."""
+def compute(preset, rotor, voltage, frequencies, nonideal=False):
+    """Curves {frequency [Hz]: steady_state.curves.Curve} at drive amplitude ``voltage`` [V peak]: the branch a
+    driver reaches."""
     motor = build_motor(preset, rotor=rotor, drive_voltage=voltage, ideal=not nonideal)
     solve = nonideal_curve if nonideal else ideal_curve
-    return {f: solve(motor, Drive.symmetric(voltage, f), n_points) for f in frequencies}
+    return {f: solve(motor, Drive.symmetric(voltage, f)) for f in frequencies}
 
 
 def write(curves, title, out_prefix):
@@ -32,14 +33,15 @@ def write(curves, title, out_prefix):
     with open(f"{out_prefix}.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["frequency_hz", "torque_nm", "speed_rad_s", "speed_rpm", "input_power_w", "output_power_w",
-                    "efficiency", "stator_amplitude_m", "stick_fraction"])
+                    "efficiency", "stator_amplitude_m", "stick_fraction", "stable", "curve_end"])
         for f, c in curves.items():
-            for op in c.points:
+            for op, stable in zip(c.points, c.stable, strict=True):
                 w.writerow([f, op.load_torque, abs(op.speed), abs(op.speed) * RPM, op.input_power, op.output_power,
-                            op.efficiency, op.stator_amplitude, op.stick_fraction])
+                            op.efficiency, op.stator_amplitude, op.stick_fraction, int(stable), c.end])
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
     for f, c in curves.items():
-        axes[0].plot(c.torque * NCM, c.speed * RPM, label=f"{f / 1e3:.2f} kHz (stall {c.stall_torque * NCM:.0f} N cm)")
+        axes[0].plot(c.torque * NCM, c.speed * RPM,
+                     label=f"{f / 1e3:.2f} kHz (stall {c.stall_torque * NCM:.0f} N cm, {c.end})")
         axes[1].plot(c.torque * NCM, c.input_power)
         axes[2].plot(c.torque * NCM, 100 * c.efficiency)
     for ax, (ylabel, name) in zip(axes, (("speed (rpm)", "speed"), ("input power (W)", "input power"),
@@ -60,7 +62,6 @@ def add_arguments(parser):
     parser.add_argument("--frequency", type=float, action="append",
                         help="drive frequency [kHz], repeatable (default: four across the lower band)")
     parser.add_argument("--nonideal", action="store_true", help="with the preset's mode split and rotation")
-    parser.add_argument("--points", type=int, default=40, help="torque points per curve (default 40)")
     parser.add_argument("--out", default="runs/curves", help="output prefix (default runs/curves/<preset>)")
 
 
@@ -70,8 +71,8 @@ def run_from_args(args):
     except (PresetError, FileNotFoundError, OSError) as exc:
         print(f"twm curves: {exc}", file=sys.stderr)
         return 2
-    if not (0.0 < args.voltage <= 400.0) or args.points < 2:
-        print("twm curves: --voltage must be in (0, 400] V and --points >= 2", file=sys.stderr)
+    if not 0.0 < args.voltage <= 400.0:
+        print("twm curves: --voltage must be in (0, 400] V", file=sys.stderr)
         return 2
     if args.frequency:
         freqs = [1e3 * f for f in args.frequency]
@@ -84,7 +85,7 @@ def run_from_args(args):
         print(f"twm curves: frequencies {[round(f / 1e3, 3) for f in bad]} kHz outside the preset's band "
               f"{band[0] / 1e3:.1f}-{band[1] / 1e3:.1f} kHz", file=sys.stderr)
         return 2
-    curves = compute(args.preset, preset.rotor.key, args.voltage, freqs, args.nonideal, args.points)
+    curves = compute(args.preset, preset.rotor.key, args.voltage, freqs, args.nonideal)
     prefix = Path(args.out) / f"{preset.name}-{preset.rotor.key}-{args.voltage:.0f}V"
     kind = "non-ideal" if args.nonideal else "ideal"
     write(curves, f"{preset.name}, rotor {preset.rotor.key}, {args.voltage:.0f} V_p, {kind} wave", prefix)

@@ -10,15 +10,14 @@ loss breakdown. Measured performance is only compared with, never used to choose
 import argparse
 import csv
 import sys
-from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from ..physics.drive import Drive
 from ..physics.reference_data import reference_rows
+from ..physics.steady_state import curves
 from ..physics.steady_state import ideal as steady_state
-from ..physics.steady_state import nonideal
 from ..physics.structure.motor import build_motor
 
 RPM = 60.0 / (2.0 * np.pi)
@@ -26,65 +25,6 @@ NCM = 100.0
 #: Targets of the issue for the in-house motors (relative for speed/torque/power, points for efficiency).
 TARGETS = {"no_load_speed": 0.15, "stall_torque": 0.15, "max_power": 0.20, "peak_efficiency": 4.0}
 IN_HOUSE = ("mock_shinsei", "one_sided", "two_sided")
-CURVE_POINTS = 40
-
-
-@dataclass
-class Curve:
-    """A speed-torque curve and its summary metrics (SI units)."""
-
-    torque: np.ndarray
-    speed: np.ndarray
-    input_power: np.ndarray
-    output_power: np.ndarray
-    efficiency: np.ndarray
-    stall_torque: float
-    points: list = field(repr=False, default_factory=list)
-    end: str = ""
-
-    @property
-    def no_load_speed(self):
-        return float(self.speed[0]) if self.speed.size else 0.0
-
-    @property
-    def max_power(self):
-        return float(self.output_power.max()) if self.output_power.size else 0.0
-
-    @property
-    def peak_efficiency(self):
-        return float(self.efficiency.max()) if self.efficiency.size else 0.0
-
-
-def trace(solve, upper, n_points=CURVE_POINTS, rel_tol=2e-3):
-    """Continuation in torque from 0 to ``upper`` [N m], then bisection for the stall torque.
-
-    ``solve(torque, warm)`` returns an OperatingPoint; the curve ends at the first load without a steady
-    state of positive speed (the fold of the speed-torque curve or the contact's capacity: stall).
-    """
-    points, warm, end = [], None, f"reached {upper * NCM:.0f} N cm"
-    for tau in np.linspace(0.0, upper, n_points):
-        op = solve(tau, warm)
-        if not op.converged:
-            end = op.message
-            break
-        points.append(op)
-        warm = op
-    stall = points[-1].load_torque if points else 0.0
-    if points and len(points) < n_points:
-        low, high = stall, stall + upper / (n_points - 1)
-        while high - low > rel_tol * high:
-            mid = 0.5 * (low + high)
-            op = solve(mid, warm)
-            if op.converged:
-                low, warm = mid, op
-                points.append(op)
-            else:
-                high = mid
-        stall = low
-    points.sort(key=lambda op: op.load_torque)
-    arr = lambda name: np.array([getattr(op, name) for op in points])  # noqa: E731
-    return Curve(arr("load_torque"), np.abs(arr("speed")), arr("input_power"), arr("output_power"),
-                 arr("efficiency"), stall, points, end)
 
 
 def table_4_1():
@@ -100,30 +40,24 @@ def table_4_1():
     return rows
 
 
-def ideal_curve(motor, drive, n_points=CURVE_POINTS):
-    """Ideal-wave curve (physics core Ib)."""
-    problem, _, _ = steady_state.ideal_problem(motor, drive)
-    return trace(lambda tau, warm: steady_state.operating_point(motor, drive, tau, warm=warm,
-                                                                fallback=warm is None),
-                 1.3 * problem.friction_torque, n_points)
+def ideal_curve(motor, drive):
+    """Ideal-wave curve (physics core Ib): the branch a driver reaches (steady_state.curves)."""
+    return curves.speed_torque_curves(motor, drive, "ideal")[0]
 
 
-def nonideal_curve(motor, drive, n_points=CURVE_POINTS):
+def nonideal_curve(motor, drive):
     """Non-ideal curve (physics core II) of a motor built with ``ideal=False``."""
-    problem, _, _ = steady_state.ideal_problem(
-        motor, drive, eigenvalues=(np.full(2, motor.stator.lam.mean()), np.full(2, motor.rotor.lam.mean())))
-    return trace(lambda tau, warm: nonideal.operating_point(motor, drive, tau, warm=warm, fallback=warm is None),
-                 1.3 * problem.friction_torque, n_points)
+    return curves.speed_torque_curves(motor, drive, "nonideal")[0]
 
 
-def validate_row(row, with_nonideal=True, n_points=CURVE_POINTS):
+def validate_row(row, with_nonideal=True):
     """Curves of one Table 4.1 row: {"ideal": Curve, "nonideal": Curve or None}."""
     drive = Drive.symmetric(row["voltage"], row["frequency"])
     motor = build_motor(row["motor"], rotor=row["rotor"], drive_voltage=row["voltage"])
-    out = {"ideal": ideal_curve(motor, drive, n_points), "nonideal": None}
+    out = {"ideal": ideal_curve(motor, drive), "nonideal": None}
     if with_nonideal and row["motor"] in IN_HOUSE:
         split = build_motor(row["motor"], rotor=row["rotor"], drive_voltage=row["voltage"], ideal=False)
-        out["nonideal"] = nonideal_curve(split, drive, n_points)
+        out["nonideal"] = nonideal_curve(split, drive)
     return out
 
 
@@ -236,9 +170,9 @@ def write_reports(results, checks, out_dir):
               "stall_torque_ncm", "measured_stall_torque_ncm", "max_power_w", "measured_max_power_w",
               "peak_efficiency_pct", "measured_peak_efficiency_pct", "curve_end"]
     table = []
-    for row, curves in results:
+    for row, row_curves in results:
         for label in ("ideal", "nonideal"):
-            curve = curves[label]
+            curve = row_curves[label]
             if curve is None:
                 continue
             lines.append(_fmt_row(row, curve, label.replace("nonideal", "non-ideal")))
@@ -271,11 +205,11 @@ def _plot_motors(results, out_dir):
     for motor in dict.fromkeys(row["motor"] for row, _ in results):
         rows = [(r, c) for r, c in results if r["motor"] == motor]
         fig, axes = plt.subplots(1, 3, figsize=(15, 4.5))
-        for k, (row, curves) in enumerate(rows):
+        for k, (row, row_curves) in enumerate(rows):
             color = f"C{k}"
             label = f"{row['rotor']}\" {row['voltage']:.0f} V {row['frequency'] / 1e3:.1f} kHz"
             for name, style in (("ideal", "-"), ("nonideal", "--")):
-                c = curves[name]
+                c = row_curves[name]
                 if c is None:
                     continue
                 tag = label if name == "ideal" else None

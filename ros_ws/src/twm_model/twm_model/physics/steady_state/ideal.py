@@ -1,15 +1,16 @@
 """Steady-state operating points and speed-torque curves of a motor under ideal traveling-wave drive.
 
 This is the user-facing side of the ideal-wave model: it turns a :class:`~.drive.Drive` and a load torque
-into an :class:`OperatingPoint` with the thesis's performance metrics (2.2.6) and loss breakdown (5.40),
-and traces whole curves by continuation in torque.
+into an :class:`OperatingPoint` with the thesis's performance metrics (2.2.6) and loss breakdown (5.40), and
+exposes the steady states as a family in the load torque (:class:`IdealBranch`) for the curves of
+:mod:`.curves`.
 
 Sign conventions (DESIGN.md): positive speed is rotation toward +θ; the load torque opposes the motion
 the drive produces, so ``load_torque > 0`` is a brake whichever way the motor turns.
 """
 
 import weakref
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -251,57 +252,57 @@ def _performance(motor, drive, problem, direction, major, sol):
     )
 
 
-def torque_curve(motor, drive, torques, profiles=False):
-    """Speed-torque curve by continuation in torque (each point warm-started from the previous).
+class IdealBranch:
+    """The ideal-wave steady states of one motor and drive as a family in the load torque, for
+    :mod:`.curves`: residual (2.76 reduced by 5.17) with the load as parameter, scales, and the map of a
+    state to its :class:`OperatingPoint`.
 
-    Parameters
-    ----------
-    torques : array_like
-        Increasing load torques [N m], starting at or near 0.
-
-    Returns
-    -------
-    list of OperatingPoint
-        One per torque until the first load with no steady state (stall); that last, unconverged point
-        is included so callers can see where and why the curve ended.
+    Unknowns y = (A, ψ, p, q, h_r, Ω) of :mod:`.ideal_solver` (forward-wave frame: Ω < 0 when motoring).
     """
-    points = []
-    warm = None
-    for tau in torques:
-        op = operating_point(motor, drive, tau, warm=warm, profiles=profiles, fallback=warm is None)
-        points.append(op)
-        if not op.converged:
-            break
-        warm = op
-    return points
 
+    def __init__(self, motor, drive, eigenvalues=None, n_radial=7, n_steps=250):
+        self.motor, self.drive, self.eigenvalues = motor, drive, eigenvalues
+        self.problem, self.direction, self.major = ideal_problem(motor, drive, 0.0, n_radial, n_steps,
+                                                                 eigenvalues=eigenvalues)
+        self.friction_torque = self.problem.friction_torque
 
-def stall_torque(motor, drive, upper=None, rel_tol=1e-3, curve=None):
-    """Largest load torque with a steady state of positive speed (bisection after continuation) [N m].
+    def at(self, frequency):
+        """The same motor and drive at another drive frequency [Hz]."""
+        return IdealBranch(self.motor, replace(self.drive, frequency=frequency), self.eigenvalues,
+                           self.problem.surface.r.size, self.problem.n_steps)
 
-    Parameters
-    ----------
-    upper : float, optional
-        Bracket upper bound [N m]; default 1.5 × the friction-limited torque μ f r of (3.11).
-    curve : list of OperatingPoint, optional
-        A curve from :func:`torque_curve` to take the bracket from.
-    """
-    problem, _, _ = ideal_problem(motor, drive)
-    if upper is None:
-        upper = 1.5 * problem.friction_torque
-    if curve is None:
-        curve = torque_curve(motor, drive, np.linspace(0.0, upper, 16))
-    good = [op for op in curve if op.converged]
-    if not good:
-        return 0.0
-    low, warm = good[-1].load_torque, good[-1]
-    high = curve[-1].load_torque if not curve[-1].converged else upper
-    while high - low > rel_tol * max(high, 1e-9):
-        mid = 0.5 * (low + high)
-        op = operating_point(motor, drive, mid, warm=warm, fallback=False)
-        if op.converged:
-            low, warm = mid, op
-        else:
-            high = mid
-    return low
+    def residual(self, y, load_torque, with_jacobian=True):
+        """Residual, d/dy, d/dτ_load and the contact response at unknowns ``y`` and load ``load_torque`` [N m]."""
+        res, jac, resp = ideal_solver.residual(self.problem, y)
+        res[5] += load_torque
+        d_load = np.zeros(6)
+        d_load[5] = 1.0
+        return res, jac, d_load, resp
 
+    def scales(self, y=None):
+        """(unknown scales, load-torque scale [N m], residual scales)."""
+        x_scale, r_scale = ideal_solver._scales(self.problem)
+        return x_scale, self.friction_torque, r_scale
+
+    @staticmethod
+    def motion(y):
+        """Speed in the driven direction [rad/s] (> 0 while motoring)."""
+        return -float(y[5])
+
+    def solve(self, load_torque, y0=None):
+        """State at ``load_torque`` [N m] from ``y0`` (default: cold, then up from a light preload); None
+        when no steady state of positive speed was found."""
+        problem = replace(self.problem, load_torque=float(load_torque))
+        sol = ideal_solver.solve(problem, y0)
+        if not sol.converged and y0 is None:
+            sol = ideal_solver.solve_by_preload(problem)
+        return ideal_solver.state_vector(sol) if sol.converged else None
+
+    def point(self, y, load_torque, response):
+        """:class:`OperatingPoint` of a converged state ``y`` at ``load_torque`` [N m]."""
+        sol = ideal_solver.IdealSolution(amplitude=float(y[0]), forcing_phase=float(y[1]), rotor=complex(y[2], y[3]),
+                                         height=float(y[4]), speed=float(y[5]), response=response,
+                                         converged=self.motion(y) > 0.0 or load_torque <= 0.0, iterations=0,
+                                         residual=0.0, message="converged")
+        problem = replace(self.problem, load_torque=float(load_torque))
+        return _performance(self.motor, self.drive, problem, self.direction, self.major, sol)

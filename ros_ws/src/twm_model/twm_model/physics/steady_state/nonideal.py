@@ -62,8 +62,11 @@ def _blend_drive(ideal, target, s):
                  ideal.phase_b + s * dphi, tuple(h for h in target.harmonics) if s == 1.0 else ())
 
 
-def solve_path(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, n_radial=7, max_halvings=8):
+def solve_path(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, n_radial=7, max_halvings=8, start=None):
     """Cold solve by continuation from the ideal solution (see module docstring).
+
+    ``start``: the ideal :class:`~.ideal.OperatingPoint` (degenerate modes, symmetric drive, same load) to start
+    from, e.g. one of several no-load branches; default: solved cold.
 
     Returns
     -------
@@ -79,8 +82,8 @@ def solve_path(motor, drive, load_torque=0.0, grid=DEFAULT_GRID, n_radial=7, max
     amplitude = 0.5 * (drive.amplitude_a + drive.amplitude_b)
     start_drive = Drive.symmetric(amplitude, drive.frequency, direction)
     surface = steady_state.contact_surface(motor, n_radial)
-    ideal = steady_state.operating_point(motor, start_drive, load_torque, n_radial=n_radial,
-                                         eigenvalues=(mean_s, mean_r))
+    ideal = start if start is not None else steady_state.operating_point(
+        motor, start_drive, load_torque, n_radial=n_radial, eigenvalues=(mean_s, mean_r))
     fundamental = WaveGrid((1,), grid.n_theta, grid.n_steps)
     x = from_ideal(ideal, (1,))
     if not ideal.converged:
@@ -202,16 +205,54 @@ def point(motor, drive, prob, sol):
     )
 
 
-def torque_curve(motor, drive, torques, grid=DEFAULT_GRID):
-    """Speed-torque curve by continuation in torque; ends at the first load without a steady state."""
-    points, warm = [], None
-    for tau in torques:
-        op = operating_point(motor, drive, tau, grid, warm=warm, fallback=warm is None)
-        points.append(op)
-        if not op.converged:
-            break
-        warm = op
-    return points
+class NonIdealBranch:
+    """The multi-harmonic steady states of one motor and drive as a family in the load torque, for
+    :mod:`.curves` (the counterpart of :class:`~.ideal.IdealBranch`); unknowns in the layout of
+    :mod:`.nonideal_wave`, Ω signed as the intended direction (:func:`drive_direction`)."""
+
+    def __init__(self, motor, drive, grid=DEFAULT_GRID, n_radial=7):
+        self.motor, self.drive, self.grid, self.n_radial = motor, drive, grid, n_radial
+        self.problem = problem(motor, drive, 0.0, grid, n_radial=n_radial)
+        self.direction = self.problem.direction
+        s = self.problem.surface
+        self.friction_torque = ideal_solver.friction_torque(s, self.problem.interface.mu, self.problem.preload)
+        self._scale_state = None
+
+    def residual(self, x, load_torque, with_jacobian=True):
+        """Residual, d/dx, d/dτ_load and the contact response at unknowns ``x`` and load ``load_torque`` [N m]."""
+        res, jac, resp = nonideal_solver.residual(self.problem, x, with_jacobian)
+        res[-1] -= self.direction * load_torque
+        d_load = np.zeros(x.size)
+        d_load[-1] = -self.direction
+        return res, jac, d_load, resp
+
+    def scales(self, x):
+        """(unknown scales, load-torque scale [N m], residual scales) from a state ``x`` (its amplitude and speed)."""
+        x_scale, r_scale = _scales(self.problem, x)
+        return x_scale, self.friction_torque, r_scale
+
+    def motion(self, x):
+        """Speed in the intended direction [rad/s] (> 0 while motoring)."""
+        return self.direction * float(x[-1])
+
+    def solve(self, load_torque, x0=None):
+        """State at ``load_torque`` [N m] from ``x0`` (default: :func:`solve_path`); None when no steady state of
+        positive speed was found."""
+        if x0 is None:
+            sol, _, _ = solve_path(self.motor, self.drive, load_torque, self.grid, self.n_radial)
+        else:
+            prob = problem(self.motor, self.drive, load_torque, self.grid, n_radial=self.n_radial)
+            x_scale, r_scale = _scales(prob, x0)
+            sol = nonideal_solver.solve(prob, x0, x_scale, r_scale)
+        return sol.x if sol.converged else None
+
+    def point(self, x, load_torque, response):
+        """:class:`~.ideal.OperatingPoint` of a converged state ``x`` at ``load_torque`` [N m]."""
+        sol = nonideal_solver.NonIdealSolution(x=np.array(x), response=response, jacobian=None,
+                                               converged=self.motion(x) > 0.0 or load_torque <= 0.0, iterations=0,
+                                               jacobian_evaluations=0, residual=0.0, message="converged")
+        prob = problem(self.motor, self.drive, load_torque, self.grid, n_radial=self.n_radial)
+        return point(self.motor, self.drive, prob, sol)
 
 
 #: Phase [rad] of the near-standing-wave start a sweep restarts from when its branch folds.
