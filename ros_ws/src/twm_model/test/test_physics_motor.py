@@ -7,7 +7,14 @@ import numpy as np
 import pytest
 
 from twm_model.physics.reference_data import stator_admittance, table_5_4
-from twm_model.physics.structure.motor import build_motor, quasistatic_capacitance, sensor_voltage
+from twm_model.physics.structure import admittance
+from twm_model.physics.structure.motor import (
+    array_models,
+    build_motor,
+    modal_quality_factor,
+    quasistatic_capacitance,
+    sensor_voltage,
+)
 from twm_model.physics.structure.presets import load_preset
 
 ROWS = sorted(table_5_4().items())
@@ -91,9 +98,9 @@ def test_mode_rotation_populates_theta(name):
 def test_update_5_10_and_nonideal_split():
     m = build_motor("mock_shinsei")
     assert np.sqrt(m.stator.lam.real) / (2 * math.pi) == pytest.approx([39960.0, 39960.0], rel=1e-6)
-    assert m.stator.loss_factor == pytest.approx(
-        (m.stator.lam_rr.imag / m.stator.lam_rr.real),
-    )
+    assert m.stator.loss_factor == pytest.approx(1.0 / modal_quality_factor(load_preset("mock_shinsei")))
+    material = build_motor("mock_shinsei", damping="material")  # the update keeps the material loss factor
+    assert material.stator.loss_factor == pytest.approx(material.stator.lam_rr.imag / material.stator.lam_rr.real)
     mn = build_motor("mock_shinsei", ideal=False)
     fc, fs = np.sqrt(mn.stator.lam.real) / (2 * math.pi)
     assert fc - fs == pytest.approx(178.0, rel=1e-3) and (fc + fs) / 2 == pytest.approx(39960.0, rel=1e-6)
@@ -162,9 +169,11 @@ def test_drive_level_scales_coupling_and_capacitance():
 # --------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("name", ["mock_shinsei", "one_sided", "two_sided", "usr60"])
 def test_keff_against_table_3_4_within_the_tooth_stiffness_tolerance(name):
+    """The a-priori track's stators sit on the k_eff target they are fitted to (the calibrated track trades it
+    for a no-load speed, reports.calibration)."""
     from twm_model.reports.fit_geometry import keff_constraint
 
-    c = keff_constraint(load_preset(name))
+    c = keff_constraint(load_preset(name, track="a_priori"))
     assert c["ok"], c
     assert 0.0 < c["tol"] < 0.12  # |b|/2 + spread + rotation: bounded, not a blank cheque
     if name != "usr60":  # the fitted stators sit on their bias-corrected targets
@@ -174,16 +183,14 @@ def test_keff_against_table_3_4_within_the_tooth_stiffness_tolerance(name):
 def test_keff_definition_reduces_to_the_single_mode_formula_for_an_ideal_pair():
     from dataclasses import replace
 
-    from twm_model.reports.fit_geometry import keff_pct
-
     p = load_preset("mock_shinsei")
     ideal = replace(p, stator_modal=replace(p.stator_modal, delta_f=0.0, mode_rotation=0.0))
-    s = build_motor(ideal, drive_voltage=0.0, temperature=293.15).stator
-    th, lam, cp = s.theta[0, 0].real, s.lam[0].real, s.cp[0].real
-    assert keff_pct(ideal)[0] == pytest.approx(100 * math.sqrt(th**2 / (lam * cp + th**2)), rel=1e-6)
+    a = array_models(ideal)[0]
+    th, lam, c = a.theta[0].real, a.lam[0].real, a.backbone.real
+    assert admittance.lossless_keff(a) == pytest.approx(math.sqrt(th**2 / (lam * c + th**2)), rel=1e-6)
     # a rotated, split pair: the array dominated by the higher mode is the one Table 3.4 reports
-    ka, kb = keff_pct(p)
-    assert 0 < min(ka, kb) < max(ka, kb) < keff_pct(ideal)[0]
+    ka, kb = (admittance.lossless_keff(m) for m in array_models(p))
+    assert 0 < min(ka, kb) < max(ka, kb) < admittance.lossless_keff(a)
 
 
 def test_neglected_tooth_stiffness_raises_the_mock_keff_and_barely_moves_the_symmetric():
@@ -212,7 +219,7 @@ def test_rotor_flange_is_the_thinnest_lip_dominated_one():
     from twm_model.reports import fit_geometry as fg
 
     data = fg.raw("usr60")
-    fl = fg._seg(data, "rotor", "outer_flange")["layers"][0]
+    fl = fg.segment(data, "rotor", "outer_flange")["layers"][0]
     t_f = fl["z_top_m"] - fl["z_bottom_m"]
     fg.set_rotor_flange(data, t_f - fg.FLANGE_STEP)
     target = table_5_4()[("mock_shinsei", "rotor_0.125")]["f_rayleigh_ritz_khz"] * 1e3

@@ -66,3 +66,12 @@ def stator_admittance() -> list[dict[str, float | str | None]]:
             }
         )
     return rows
+
+
+def measured_q_m(stator: str) -> float:
+    """The B0,N modal quality factor of a Table 3.4 stator row key (e.g. "mock_shinsei_clamped"): the harmonic
+    mean over its arrays that report one (the mean loss factor 1/Q_m)."""
+    qs = [r["q_m"] for r in stator_admittance() if r["stator"] == stator and r["q_m"]]
+    if not qs:
+        raise KeyError(f"Table 3.4 has no Q_m for {stator!r}")
+    return len(qs) / sum(1.0 / q for q in qs)

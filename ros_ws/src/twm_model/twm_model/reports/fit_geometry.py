@@ -31,9 +31,10 @@ quasi-statically.
 k_eff (Table 3.4) is a measured stator property, not motor performance. It is read off the emulator's
 admittance of one array, the other grounded, as the thesis read it (3.2.1, (3.3)): k² = (f_a² − f_r²)/f_a² with
 f_r = max |Y| and f_a = min |Y| of the higher B0,N mode, at low field and 20 °C with the non-ideal split and
-mode rotation of Table 5.4 / Table 3.5, the modes damped to the Q_m measured on that row (at k²Q_m ~ 3 this
-reading exceeds the f_s/f_p definition by up to 10 %; it is why the clamped mock, Q_m 418, reads higher than
-the free one, 920), on the array more strongly coupled to that mode (whose anti-resonance was measurable).
+mode rotation of Table 5.4 / Table 3.5, the modes damped so that the same trace reads the Q_m of that row
+(motor.modal_quality_factor; at k²Q_m ~ 3 the reading exceeds the f_s/f_p definition by up to 10 %), on the
+array more strongly coupled to that mode (whose anti-resonance was measurable), over the backbone of the
+quasi-static capacitance (structure.admittance).
 The model neglects tooth stiffness (5.3.1); its effect on k_eff is estimated by giving the teeth their radial
 (fin) bending stiffness, scaled so that the stator frequency rises by the thesis's own f_FEM/f_R-R of Table
 5.4 (at most the full fin stiffness). That change b is the model's expected k_eff bias: the target is
@@ -60,12 +61,26 @@ from scipy.linalg import eigh
 from scipy.optimize import brentq, minimize_scalar
 
 from ..physics.reference_data import rotor_fem_khz, stator_admittance, table_5_4
+from ..physics.structure import admittance
 from ..physics.structure import presets as P
+from ..physics.structure.dimensions import (
+    GAP,
+    REFIT,
+    copy_stator,
+    dimension,
+    layout,
+    segment,
+    set_rotor_flange,
+    set_rotor_lip_width,
+    set_shinsei_ring,
+    set_symmetric_plate,
+)
 from ..physics.structure.materials import get_material
 from ..physics.structure.motor import (
     _density,
     _elastic_of,
     _modes,
+    array_models,
     build_motor,
     quasistatic_capacitance,
     stator_electromechanics,
@@ -73,10 +88,8 @@ from ..physics.structure.motor import (
 from ..physics.structure.rayleigh_ritz import mass_matrix, radial_fin_stiffness, radial_shapes, stiffness_matrix
 
 INCH = 0.0254
-PZT = 0.0005
-GAP = 0.020 * INCH  # piezo ring to teeth gap of the symmetric stator, 20 mil (3.1.6)
 FLANGE_STEP = 1e-4  # resolution of the rotor flange thickness [m]
-T_TABLE_3_4 = 293.15  # Table 3.4 was measured at 20 C
+T_TABLE_3_4 = admittance.T_TABLE_3_4
 SPREAD = 0.014  # measurement spread of k_eff: free/clamped mock, one-/two-sided stator (Table 3.4)
 #: Table 3.4 rows of each preset's stator and the Table 5.4 rows giving its f_FEM/f_R-R
 _CAP_ROWS = {"usr60": "usr60", "mock_shinsei": "mock_shinsei", "one_sided": "one_sided", "two_sided": "two_sided"}
@@ -88,113 +101,16 @@ def raw(name: str) -> dict:
     return data
 
 
-def _seg(data, body, name):
-    return next(s for s in data[body]["segments"] if s["name"] == name)
-
-
 def _parse(data, name, rotor=None) -> P.Preset:
-    return P.parse_preset(copy.deepcopy(data), name, rotor=rotor)
-
-
-# --------------------------------------------------------------------------------------------------
-# setters keeping each geometry consistent
-# --------------------------------------------------------------------------------------------------
-def set_shinsei_ring(data, r_p=None, h=None, tooth_h=None):
-    """USR60/mock: ring inner radius r_p (= piezo inner radius = tooth base inner radius = flange outer
-    radius), ring thickness h (substrate symmetric about z = 0, flange flush with the underside) and tooth
-    height ``tooth_h`` (trapezoid base on the ring top, radii unchanged)."""
-    st = data["stator"]
-    ring, flange = _seg(data, "stator", "ring"), _seg(data, "stator", "flange")
-    sub, pz = ring["layers"][0], ring["layers"][1]
-    t = st["teeth"][0]
-    if h is None:
-        h = sub["z_top_m"] - sub["z_bottom_m"]
-    if r_p is None:
-        r_p = ring["r_in_m"]
-    if tooth_h is None:
-        tooth_h = t["z_tip_m"] - t["z_base_m"]
-    t_f = flange["layers"][0]["z_top_m"] - flange["layers"][0]["z_bottom_m"]
-    sub["z_bottom_m"], sub["z_top_m"] = -h / 2, h / 2
-    pz["z_bottom_m"], pz["z_top_m"] = -h / 2 - PZT, -h / 2
-    flange["layers"][0]["z_bottom_m"], flange["layers"][0]["z_top_m"] = -h / 2, -h / 2 + t_f
-    flange["r_out_m"] = ring["r_in_m"] = r_p
-    t["z_base_m"], t["z_tip_m"] = h / 2, h / 2 + tooth_h
-    t["r_base_in_m"] = r_p
-    return data
-
-
-def set_symmetric_plate(data, r_pi=None, h=None, tooth_w=None):
-    """Prototype stator: piezo inner radius r_pi (= web outer radius), plate thickness h and the radial width
-    ``tooth_w`` of the rectangular teeth at the rim; the piezo rings end GAP inside the teeth (3.1.6)."""
-    st = data["stator"]
-    web, pp, pt = (_seg(data, "stator", n) for n in ("web", "plate_piezo", "plate_teeth"))
-    if h is None:
-        h = pp["layers"][0]["z_top_m"] - pp["layers"][0]["z_bottom_m"]
-    if r_pi is not None:
-        web["r_out_m"] = pp["r_in_m"] = r_pi
-    if tooth_w is not None:
-        r_ti = pt["r_out_m"] - tooth_w
-        for t in st["teeth"]:
-            t["r_base_in_m"] = t["r_tip_in_m"] = r_ti
-        pp["r_out_m"] = pt["r_in_m"] = r_ti - GAP
-        data["contact"]["r_in_m"] = max(r_ti, data["rotor"]["polymer"]["r_in_m"])
-    for seg in (pp, pt):
-        seg["layers"][0]["z_bottom_m"], seg["layers"][0]["z_top_m"] = -h / 2, h / 2
-    pp["layers"][1]["z_bottom_m"], pp["layers"][1]["z_top_m"] = -h / 2 - PZT, -h / 2
-    pp["layers"][2]["z_bottom_m"], pp["layers"][2]["z_top_m"] = h / 2, h / 2 + PZT
-    for t in st["teeth"]:
-        th = abs(t["z_tip_m"] - t["z_base_m"])
-        sgn = 1.0 if t["z_tip_m"] > t["z_base_m"] else -1.0
-        t["z_base_m"] = sgn * h / 2
-        t["z_tip_m"] = sgn * (h / 2 + th)
-    return data
-
-
-def copy_stator(to_data, from_data):
-    """Give ``to_data`` the stator geometry (segments, teeth, clamp radius) of ``from_data``; electrodes, modal
-    data and everything else stay (the one- and two-sided motors share their stator, 3.1.4)."""
-    for k in ("segments", "teeth", "rr_inner_m"):
-        to_data["stator"][k] = copy.deepcopy(from_data["stator"][k])
-    tip_in = max(t["r_tip_in_m"] for t in to_data["stator"]["teeth"])
-    to_data["contact"]["r_in_m"] = max(tip_in, to_data["rotor"]["polymer"]["r_in_m"])
-    return to_data
-
-
-def set_rotor_flange(data, t_f):
-    """Rotor flange thickness (inner and outer flange, symmetric about z = 0; hub/ridge bottoms follow; the lip
-    keeps its protrusion below the flange underside, i.e. the lower lip height, 3.1.5)."""
-    lip, fl = _seg(data, "rotor", "lip"), _seg(data, "rotor", "outer_flange")
-    t_old = fl["layers"][0]["z_top_m"] - fl["layers"][0]["z_bottom_m"]
-    protrusion = -lip["z_bottom_m"] - t_old / 2
-    for s in data["rotor"]["segments"]:
-        if s["name"] == "lip":
-            continue
-        s["layers"][0]["z_bottom_m"] = -t_f / 2
-        if s["name"] in ("inner_flange", "outer_flange"):
-            s["layers"][0]["z_top_m"] = t_f / 2
-    lip["z_bottom_m"] = -t_f / 2 - protrusion
-    return data
-
-
-def set_rotor_lip_width(data, w):
-    """Rotor lip radial width w at fixed outer radius; flange, polymer ring and contact annulus follow."""
-    lip, fl = _seg(data, "rotor", "lip"), _seg(data, "rotor", "outer_flange")
-    lip["r_in_m"] = fl["r_out_m"] = data["rotor"]["polymer"]["r_in_m"] = lip["r_out_m"] - w
-    tip_in = max(t["r_tip_in_m"] for t in data["stator"]["teeth"])
-    data["contact"]["r_in_m"] = max(lip["r_in_m"], tip_in)
-    return data
-
-
-def set_rotor_hub_inner(data, r):
-    _seg(data, "rotor", "hub")["r_in_m"] = r
-    return data
+    """The a-priori preset of a mapping (its sections as written)."""
+    return P.parse_preset(copy.deepcopy(data), name, rotor=rotor, track="a_priori")
 
 
 # --------------------------------------------------------------------------------------------------
 # model evaluations
 # --------------------------------------------------------------------------------------------------
 def stator_f_rr(data, name) -> float:
-    return float(build_motor(_parse(data, name)).stator.f_rr)
+    return float(build_motor(_parse(data, name), damping="material").stator.f_rr)
 
 
 def rotor_f_rr(data, name, key) -> float:
@@ -212,67 +128,31 @@ def _table_cap(stator):
     return [r for r in stator_admittance() if r["stator"].startswith(stator)]
 
 
-def _keff_from_admittance(lam, th, cp, q):
-    """k_eff [%] of one array from the higher of the modes ``lam`` (real) with couplings ``th`` and clamped
-    capacitance ``cp`` (complex): lossless f_s/f_p (q None) or the |Y| maximum f_r and the following |Y|
-    minimum f_a with every mode given the motional quality factor q."""
-    top = float(lam.max())
-    if q is None:
-        a = th.real**2
-
-        def g(x):
-            return cp.real + float(np.sum(a / (lam - x)))
-
-        lo = top * (1.0 + 1e-12)
-        if g(lo) >= 0.0:  # the higher mode is not excited by this array
-            return 0.0
-        return 100.0 * math.sqrt(1.0 - top / brentq(g, lo, 2.0 * top, xtol=1e-10 * top))
-    lam_c = lam * (1.0 + 1j / q)
-    f_top = math.sqrt(top) / (2 * math.pi)
-
-    def y(f):
-        f = np.asarray(f, float)
-        w2 = (2 * math.pi * f[..., None]) ** 2
-        return np.abs(2 * math.pi * f * (cp + np.sum(th**2 / (lam_c - w2), axis=-1)))
-
-    def refine(grid, sign):
-        i = int(np.argmax(sign * y(grid)))
-        a, b = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-        return minimize_scalar(
-            lambda f: -sign * float(y(f)), bounds=(a, b), method="bounded", options={"xatol": 1e-4}
-        ).x
-
-    others = [math.sqrt(x) / (2 * math.pi) for x in lam if x < top]
-    lo = max([f_top * (1 - 2.0 / q)] + [0.5 * (f + f_top) for f in others])
-    fr = refine(np.linspace(lo, f_top * (1 + 2.0 / q), 801), 1.0)
-    fa = refine(np.linspace(fr, fr * 1.05, 5001), -1.0)
-    return 100.0 * math.sqrt(max(fa**2 - fr**2, 0.0) / fa**2)
+def keff_pct(p: P.Preset, q_scale: float = 1.0) -> tuple[float, float]:
+    """k_eff [%] of arrays A and B as Table 3.4 measured it (3.2.1, (3.3)): f_r = max |Y|, f_a = the following
+    min |Y| of the higher B0,N mode in the emulator's admittance of one array, the other grounded, at low field
+    and 20 °C with the preset's split and mode rotation and its measured damping
+    (:func:`~..physics.structure.motor.array_models`); ``q_scale`` scales the modal Q (error estimate). At
+    k_eff² Q_m ~ 3 this reading exceeds the f_s/f_p value by up to 10 %."""
+    models = array_models(p)
+    out = []
+    for m in models:
+        lam = m.lam.real * (1.0 + 1j * (m.lam.imag / m.lam.real) / q_scale)
+        out.append(100.0 * admittance.read(replace(m, lam=lam)).k_eff)
+    return out[0], out[1]
 
 
-def keff_pct(p: P.Preset, q: float | None = None) -> tuple[float, float]:
-    """k_eff [%] of arrays A and B as Table 3.4 measured it (3.2.1, (3.3)): from the resonance and the
-    anti-resonance of the higher B0,N mode in the emulator's admittance Y = iω(C_p + Σ_m Θ̃_m²/(λ_m − ω²)) of one
-    array with the other grounded, at low field (0 V_p) and 20 °C with the preset's non-ideal split and mode
-    rotation. ``q`` None: the definition with f_s, f_p (lossless poles and zeros); ``q`` given: the thesis's
-    reading, f_r = max |Y| and f_a = min |Y| ("the former are often used"; its Q_m (3.2) uses them too), with
-    the modes given the measured motional quality factor q (Table 3.4) - at k_eff² Q_m ~ 3 this reading
-    exceeds the f_s/f_p value by up to 10 %, and it is why the clamped mock (Q_m 418) reads higher than the
-    free one (920)."""
-    s = build_motor(p, drive_voltage=0.0, temperature=T_TABLE_3_4, ideal=False).stator
-    lam = s.lam.real
-    return tuple(_keff_from_admittance(lam, s.theta[:, j], complex(s.cp[j]), q) for j in range(2))
+def keff_rows(name: str) -> list[float]:
+    """k_eff [%] of the Table 3.4 rows of a preset's stator that report k_eff (the clamped mock's only: the
+    motor clamps its hub)."""
+    key = P.load_preset(name).stator_modal.admittance
+    return [r["k_eff_pct"] for r in stator_admittance() if r["stator"] == key and r["k_eff_pct"]]
 
 
-def keff_rows(name: str) -> list[tuple[float, float]]:
-    """(k_eff [%], Q_m) of the Table 3.4 rows of a preset's stator that report k_eff."""
-    return [(r["k_eff_pct"], r["q_m"]) for r in _table_cap(_CAP_ROWS[name]) if r["k_eff_pct"]]
-
-
-def keff_measured(p: P.Preset) -> float:
-    """The model's reading of the k_eff Table 3.4 reports, averaged over the stator's rows (each read with its
-    measured Q_m) and taken on the array more strongly coupled to the higher mode (the one whose
-    anti-resonance was measurable)."""
-    return float(np.mean([max(keff_pct(p, q)) for _, q in keff_rows(p.name)]))
+def keff_measured(p: P.Preset, q_scale: float = 1.0) -> float:
+    """The model's reading of the k_eff Table 3.4 reports: on the array more strongly coupled to the higher mode
+    (the one whose anti-resonance was measurable, :func:`~..physics.structure.motor.read_array`)."""
+    return float(max(keff_pct(p, q_scale)))
 
 
 def _fin_mode(p: P.Preset, scale: float):
@@ -316,8 +196,7 @@ def tooth_stiffness_bias(p: P.Preset, fem_ratio: float) -> dict:
 
 def keff_constraint(p: P.Preset) -> dict:
     """Model k_eff, measured value, bias-corrected target and tolerance (module docstring)."""
-    rows = [r["k_eff_pct"] for r in _table_cap(_CAP_ROWS[p.name]) if r["k_eff_pct"]]
-    measured = float(np.mean(rows))
+    measured = float(np.mean(keff_rows(p.name)))
     t54 = table_5_4()[(_FEM_ROW[p.name], "stator")]
     fem_ratio = t54["f_fem_khz"] / t54["f_rayleigh_ritz_khz"]
     model = keff_measured(p)
@@ -328,16 +207,14 @@ def keff_constraint(p: P.Preset) -> dict:
         for d in (-dtheta, dtheta)
     ]
     u_rot = max(abs(k / model - 1.0) for k in rot)
-    qs = [
-        float(np.mean([max(keff_pct(p, q * f)) for _, q in keff_rows(p.name)])) for f in (1.0 / 1.1, 1.1)
-    ]  # Q_m read from admittance (3.2) and vibrometer (3.4) differ by ~10 % (3.2.2)
+    qs = [keff_measured(p, f) for f in (1.0 / 1.1, 1.1)]  # Q_m by admittance and vibrometer differ ~10 % (3.2.2)
     u_q = max(abs(k / model - 1.0) for k in qs)
     tol = abs(bias["b"]) / 2 + SPREAD + u_rot + u_q
     target = measured / (1.0 + bias["b"])
     return {
         "measured": measured,
         "model": model,
-        "lossless": float(max(keff_pct(p))),
+        "lossless": 100.0 * max(admittance.lossless_keff(m) for m in array_models(p)),
         "target": target,
         "tol": tol,
         "bias": bias,
@@ -376,7 +253,7 @@ def lip_sensitivities(name: str, key: str | None = None) -> tuple[float, float]:
     width"."""
     data = raw(name)
     key = str(data["default_rotor"]) if key is None else key
-    lip = _seg(data, "rotor", "lip")
+    lip = segment(data, "rotor", "lip")
     w = lip["r_out_m"] - lip["r_in_m"]
     h = data["rotors"][key]["lip_height_in"]
     out = []
@@ -430,12 +307,44 @@ def _keff_target(data, name):
     return c["target"], c
 
 
+def constraint_targets(name: str) -> tuple[float, float]:
+    """(capacitance [nF] of one array of ``name``'s stator, Table 5.4 f_R-R [Hz]) its geometry is fitted to: the
+    mock's rows for the Shinsei stator, the mean 18-sector value of the four symmetric-stator rows (taken on the
+    one-sided stator's 17 active sectors) for the prototypes."""
+    if name in ("mock_shinsei", "usr60"):
+        c = float(np.mean([r["capacitance_nf"] for r in _table_cap("mock_shinsei")]))
+        return c, table_5_4()[("mock_shinsei", "stator")]["f_rayleigh_ritz_khz"] * 1e3
+    rows = _table_cap("one_sided") + _table_cap("two_sided")
+    c18 = [r["capacitance_nf"] * (18 / 17 if r["stator"] == "one_sided" else 1.0) for r in rows]
+    return float(np.mean(c18)) * 17 / 18, table_5_4()[("one_sided", "stator")]["f_rayleigh_ritz_khz"] * 1e3
+
+
+def refit_constraints(data: dict, name: str, sweeps=8) -> dict:
+    """Re-solve the stator's piezo inner radius (Table 3.4 C) and ring/plate thickness (Table 5.4 f_R-R) of the
+    mapping of ``name`` (the mock Shinsei or the one-sided motor: the stator each family is fitted on) after any
+    other dimension changed; sets them in ``data`` and returns {dimension name: value [m]}."""
+    target_c, target_f = constraint_targets(name)
+    radius, thickness = (dimension(data, n) for n in REFIT[layout(data)])
+    r, h = radius.get(data), thickness.get(data)
+    for _ in range(sweeps):
+        before = (r, h)
+        r = brentq(lambda x: (radius.set(data, x), cap_nf(data, name)[0])[1] - target_c, 0.85 * r, 1.15 * r,
+                   xtol=1e-8)
+        radius.set(data, r)
+        h = brentq(lambda x: (thickness.set(data, x), stator_f_rr(data, name))[1] - target_f, 0.3 * h, 3.0 * h,
+                   xtol=1e-8)
+        thickness.set(data, h)
+        if max(abs(a - b) for a, b in zip(before, (r, h), strict=True)) < 2e-7:
+            break
+    return {radius.name: r, thickness.name: h}
+
+
 def fit_shinsei(verbose=True, sweeps=8):
     """Mock/USR60 stator: r_p from C, h from f_R-R, tooth height from the bias-corrected k_eff of the mock."""
     data = raw("mock_shinsei")
     target_c = float(np.mean([r["capacitance_nf"] for r in _table_cap("mock_shinsei")]))
     target_f = table_5_4()[("mock_shinsei", "stator")]["f_rayleigh_ritz_khz"] * 1e3
-    ring, t = _seg(data, "stator", "ring"), data["stator"]["teeth"][0]
+    ring, t = segment(data, "stator", "ring"), data["stator"]["teeth"][0]
     r_p, h = ring["r_in_m"], ring["layers"][0]["z_top_m"] - ring["layers"][0]["z_bottom_m"]
     th = t["z_tip_m"] - t["z_base_m"]
 
@@ -478,7 +387,7 @@ def fit_symmetric(verbose=True, sweeps=8):
     c18 = [r["capacitance_nf"] * (18 / 17 if r["stator"] == "one_sided" else 1.0) for r in rows]
     target_c17 = float(np.mean(c18)) * 17 / 18  # the one-sided arrays have 17 active sectors
     target_f = table_5_4()[("one_sided", "stator")]["f_rayleigh_ritz_khz"] * 1e3
-    pp, pt = _seg(data, "stator", "plate_piezo"), _seg(data, "stator", "plate_teeth")
+    pp, pt = segment(data, "stator", "plate_piezo"), segment(data, "stator", "plate_teeth")
     r_pi, h = pp["r_in_m"], pp["layers"][0]["z_top_m"] - pp["layers"][0]["z_bottom_m"]
     tw = pt["r_out_m"] - data["stator"]["teeth"][0]["r_tip_in_m"]
 
@@ -751,6 +660,7 @@ if __name__ == "__main__":  # pragma: no cover
 
 
 __all__ = [
+    "constraint_targets",
     "contact_numbers",
     "copy_stator",
     "fit_prototype_rotors",
@@ -765,6 +675,7 @@ __all__ = [
     "lip_flange_ratio",
     "lip_sensitivities",
     "main",
+    "refit_constraints",
     "report",
     "tooth_stiffness_bias",
     "yaml",

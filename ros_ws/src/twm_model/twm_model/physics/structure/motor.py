@@ -21,11 +21,23 @@ from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
+from scipy.optimize import brentq
 
+from ..reference_data import measured_q_m
+from . import admittance
 from .cross_section import CrossSection
 from .materials import T_REF, IsotropicSolid, Piezoceramic, ViscoelasticPolymer, get_material
 from .presets import Preset, load_preset
-from .rayleigh_ritz import Assembly, assemble, coupling, mass_matrix, radial_shapes, solve_modes, stiffness_matrix
+from .rayleigh_ritz import (
+    Assembly,
+    assemble,
+    coupling,
+    mass_matrix,
+    radial_shapes,
+    solve_modes,
+    stiffness_by_material,
+    stiffness_matrix,
+)
 
 #: reference operating point at which the (real) mode shapes are computed
 _REF_DRIVE = 150.0
@@ -70,7 +82,8 @@ def _contact_fraction(asm: Assembly, vec: np.ndarray, section: CrossSection) -> 
     W, _, _ = radial_shapes(asm, vec, r)
     rc = np.array([0.5 * sum(section.contact_r)])
     Wc, _, _ = radial_shapes(asm, vec, rc)
-    return float(abs(Wc[0]) / np.max(np.abs(W)))
+    peak = float(np.max(np.abs(W)))
+    return float(abs(Wc[0]) / peak) if peak > 0.0 else 0.0
 
 
 @lru_cache(maxsize=64)
@@ -166,6 +179,8 @@ class StatorModel(BodyModel):
     electrode_area: np.ndarray = None
     b_polarity_flipped: bool = False
     a_polarity_flipped: bool = False
+    damping: str = "measured"
+    material_loss: dict = None
 
 
 @dataclass(frozen=True)
@@ -307,6 +322,54 @@ def quasistatic_capacitance(preset: Preset, drive_voltage: float = 0.0, temperat
     return res[0], res[1], info
 
 
+def array_models(preset: Preset, damping: str = "measured") -> tuple:
+    """The :class:`~.admittance.ArrayModel` of arrays A and B at the Table 3.4 conditions (20 °C, low field)
+    with the stator's measured split and mode rotation and the given ``damping`` (:func:`build_motor`): the
+    B0,N pair plus the static capacitance of everything else (quasi-static capacitance minus the pair's)."""
+    stator = build_motor(preset, drive_voltage=admittance.LOW_FIELD, temperature=admittance.T_TABLE_3_4,
+                         ideal=False, damping=damping).stator
+    return _array_models(preset, stator.lam, stator.theta, stator.cp)
+
+
+def _array_models(preset, lam, theta, cp):
+    static = quasistatic_capacitance(preset, admittance.LOW_FIELD, admittance.T_TABLE_3_4)[:2]
+    out = []
+    for j in range(2):
+        pair = float(np.sum(theta[:, j].real ** 2 / lam.real))
+        out.append(admittance.ArrayModel(np.asarray(lam), np.asarray(theta[:, j]),
+                                         complex(cp[j]) + static[j].real - cp[j].real - pair))
+    return tuple(out)
+
+
+def read_array(models) -> int:
+    """Index of the array whose trace shows the higher mode's anti-resonance best (the larger k_eff read): the
+    one Table 3.4 reports Q_m and k_eff on when the modes split."""
+    return int(np.argmax([admittance.read(m).k_eff for m in models]))
+
+
+_MODAL_Q: dict = {}
+
+
+def modal_quality_factor(preset: Preset) -> float:
+    """The modal Q of the stator's pair whose admittance, read as Table 3.4 was (:func:`admittance.read` on
+    :func:`read_array`), gives the Q_m measured on its Table 3.4 row (``modal.admittance``). Reading a split,
+    rotated pair by (3.2) gives less than its modal Q (mock Shinsei: 328 for a modal 418), so the modal value
+    is found by inverting the reading; for a degenerate pair the two agree. Cached per stator."""
+    key = (preset.stator_section, preset.stator_modal, preset.piezo_material, preset.n_waves, preset.n_w,
+           preset.n_inplane)
+    if key not in _MODAL_Q:
+        target = measured_q_m(preset.stator_modal.admittance)
+        s = build_motor(preset, drive_voltage=admittance.LOW_FIELD, temperature=admittance.T_TABLE_3_4, ideal=False,
+                        damping="material").stator
+
+        def read_q(q):
+            models = _array_models(preset, s.lam.real * (1.0 + 1j / q), s.theta.real, s.cp)
+            return admittance.read(models[read_array(models)]).q_m
+
+        _MODAL_Q[key] = brentq(lambda q: read_q(q) - target, 0.3 * target, 10.0 * target, xtol=1e-3)
+    return _MODAL_Q[key]
+
+
 # --------------------------------------------------------------------------------------------------
 # build_motor
 # --------------------------------------------------------------------------------------------------
@@ -332,6 +395,7 @@ def build_motor(
     temperature: float = 303.15,
     ideal: bool = True,
     polymer_temperature: float | None = None,
+    damping: str = "measured",
 ) -> Motor:
     """Build the linear motor model.
 
@@ -346,7 +410,16 @@ def build_motor(
         Table 3.5 mode rotation are applied.
     polymer_temperature : polymer temperature [K]; default ``temperature`` + the preset's offset (10 K: the
         thesis evaluated the polymer at 40 °C for a 30 °C motor, 5.2).
+    damping : stator damping. "measured" (default): both modes get the modal loss factor that reproduces the
+        Q_m measured on the stator's Table 3.4 row (:func:`modal_quality_factor`; modal data, like its
+        frequencies, 5.10), which holds every loss of the mode's motion, and the coupling Θ̃ is the real part
+        of the material one: the Q_p lag of d31 adds no modal damping (it rotates the admittance circle) and
+        its power term, the cross term of the piezoceramic's loss form, has no sign of its own (negative above
+        resonance, where the motors run). "material": the thesis's complex constants (2.7) alone, Θ̃ complex
+        (2.4-3.4x the measured Q_m).
     """
+    if damping not in ("measured", "material"):
+        raise ValueError(f"damping must be 'measured' or 'material', got {damping!r}")
     p = _as_preset(preset, rotor)
     rs = p.rotor
     t_poly = (
@@ -360,21 +433,26 @@ def build_motor(
     shift = 0.0 if ideal else p.stator_modal.mode_rotation
     em = stator_electromechanics(p, drive_voltage, temperature, shift)
     sm: _Modes = em["modes"]
-    Ks = stiffness_matrix(sm.asm, elastic)
-    lam_rr_s = complex(sm.vec @ Ks @ sm.vec)
+    shares = {m: complex(sm.vec @ k @ sm.vec) for m, k in stiffness_by_material(sm.asm, elastic).items()}
+    lam_rr_s = sum(shares.values())
     f_rr_s = float(np.sqrt(lam_rr_s).real / (2 * math.pi))
     ft_s = p.stator_modal.frequencies(temperature, ideal)
     theta = np.array([[sm.vec @ em[c][0] for c in ("A", "B")], [sm.vec @ em[c][1] for c in ("A", "B")]])
+    lam_s = _update(lam_rr_s, ft_s)
+    if damping == "measured":
+        lam_s = lam_s.real * (1.0 + 1j / modal_quality_factor(p))
+        theta = theta.real
     cp = np.array([em["A"][3], em["B"][3]], dtype=complex)
     if em["sensor"] is not None:
         th_sens = np.array([sm.vec @ em["sensor"][0], sm.vec @ em["sensor"][1]])
+        th_sens = th_sens.real if damping == "measured" else th_sens
         c_sens = complex(em["sensor"][3])
         th_sens = _ro(th_sens)
     else:
         th_sens, c_sens = None, None
     stator = StatorModel(
         n_waves=p.n_waves,
-        lam=_ro(_update(lam_rr_s, ft_s)),
+        lam=_ro(lam_s),
         lam_rr=lam_rr_s,
         f_rr=f_rr_s,
         f_target=ft_s,
@@ -390,6 +468,8 @@ def build_motor(
         electrode_area=_ro(np.array([em["A"][2], em["B"][2]])),
         b_polarity_flipped=em["b_sign"] < 0,
         a_polarity_flipped=em["a_sign"] < 0,
+        damping=damping,
+        material_loss={m: v.imag / lam_rr_s.real for m, v in shares.items()},
     )
 
     # ---- rotor ------------------------------------------------------------------------------------
@@ -475,6 +555,9 @@ __all__ = [
     "Contact",
     "IsotropicSolid",
     "Motor",
+    "array_models",
+    "modal_quality_factor",
+    "read_array",
     "StatorModel",
     "build_motor",
     "mode_shape_grid",

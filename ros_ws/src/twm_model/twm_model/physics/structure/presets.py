@@ -19,6 +19,8 @@ from typing import Any
 
 import yaml
 
+from ..reference_data import measured_q_m, stator_admittance
+from . import dimensions
 from .cross_section import CrossSection, Layer, PiezoRing, Segment, Teeth, bimorph_layout, shinsei_layout
 from .materials import IsotropicSolid, Piezoceramic, ViscoelasticPolymer, catalogue
 
@@ -134,7 +136,9 @@ class ModalUpdate:
 
     f_ideal [Hz], delta_f [Hz] (non-ideal split, applied only when ideal=False), mode_rotation [rad]
     (electrodes shifted by Δθ, stator only, applied only when ideal=False), temp_coeff [1/K]: relative
-    frequency change per K about t_ref (temperature hook), mode_index: force the RR mode (None = automatic).
+    frequency change per K about t_ref (temperature hook), mode_index: force the RR mode (None = automatic),
+    admittance: the Table 3.4 row key whose measured Q_m damps the stator's modes (stator only; None for a
+    rotor, whose damping comes from its materials).
     """
 
     f_ideal: float
@@ -144,6 +148,7 @@ class ModalUpdate:
     t_ref: float
     source: str
     mode_index: int | None = None
+    admittance: str | None = None
 
     def frequencies(self, temperature: float, ideal: bool) -> tuple[float, float]:
         """(f_c, f_s) [Hz] of modes c and s: f_ideal(T) ± Δf(T)/2 (c is the higher mode)."""
@@ -191,6 +196,7 @@ class Preset:
     n_w: int
     n_inplane: int
     source: str = ""
+    track: str = "calibrated"
     raw: dict = field(default_factory=dict, compare=False, hash=False, repr=False)
 
     @property
@@ -307,11 +313,55 @@ def _modal(mn: _Node, t_ref: float, n_waves: int) -> ModalUpdate:
         t_ref=t_ref,
         source=mn.str_("source"),
         mode_index=mn.int_("mode_index", None),
+        admittance=_admittance_row(mn),
     )
 
 
-def parse_preset(data: dict, name: str, source: str = "", rotor: str | float | None = None) -> Preset:
-    """Validate a preset mapping (as read from YAML) and build a ``Preset``."""
+def _admittance_row(mn: _Node) -> str:
+    """The Table 3.4 row key of ``admittance`` (required for a stator: its measured Q_m is its damping)."""
+    key = mn.str_("admittance")
+    try:
+        measured_q_m(key)
+    except KeyError:
+        rows = sorted({r["stator"] for r in stator_admittance() if r["q_m"]})
+        raise PresetError(f"{mn.path}.admittance: no Table 3.4 row with a Q_m named {key!r}; "
+                          f"rows with one: {', '.join(rows)}") from None
+    return key
+
+
+TRACKS = ("calibrated", "a_priori")
+
+
+def calibrated_mapping(data: dict, name: str) -> dict:
+    """The mapping with its ``calibration`` block applied (:mod:`.dimensions`): the family's one geometric
+    scalar and the fitted dimensions re-solved with it."""
+    cal = _Node(data["calibration"], f"{name}.calibration")
+    try:
+        scalar = dimensions.dimension(data, cal.str_("dimension"))
+        refit = cal.node("refit")
+        values = {scalar.name: cal.num("value_m", positive=True)}
+        for key in refit.data:
+            dimensions.dimension(data, key)
+            values[key] = refit.num(key, positive=True)
+    except KeyError as exc:
+        raise PresetError(f"{cal.path}: {exc.args[0]}") from None
+    cal.str_("row")
+    return dimensions.apply(data, values)
+
+
+def parse_preset(data: dict, name: str, source: str = "", rotor: str | float | None = None,
+                 track: str = "calibrated") -> Preset:
+    """Validate a preset mapping (as read from YAML) and build a ``Preset``.
+
+    ``track``: "calibrated" (default, for emulation) applies the mapping's ``calibration`` block when it has
+    one; "a_priori" takes the sections as written (every dimension from constraints and judgement).
+    """
+    if track not in TRACKS:
+        raise PresetError(f"{name}: track must be one of {', '.join(TRACKS)}, got {track!r}")
+    raw_data = data
+    if track == "calibrated" and data.get("calibration") is not None:
+        parse_preset(data, name, source, rotor, "a_priori")  # the sections as written must be valid themselves
+        data = calibrated_mapping(data, name)
     root = _Node(data, name)
     schema = root.str_("schema")
     if schema != "twm-motor-preset/1":
@@ -482,7 +532,8 @@ def parse_preset(data: dict, name: str, source: str = "", rotor: str | float | N
         n_w=n_w,
         n_inplane=n_in,
         source=source,
-        raw=data,
+        track=track,
+        raw=raw_data,
     )
 
 
@@ -532,11 +583,12 @@ def _read(name_or_path: str | Path) -> tuple[dict, str, str]:
     return data, label, src
 
 
-def load_preset(name_or_path: str | Path, rotor: str | float | None = None) -> Preset:
+def load_preset(name_or_path: str | Path, rotor: str | float | None = None, track: str = "calibrated") -> Preset:
     """Load and validate a preset by packaged name (``"usr60"``) or YAML path; select ``rotor``
-    (a key of its ``rotors:`` mapping such as ``"0.125"`` or ``"nom"``; default: the preset's default)."""
+    (a key of its ``rotors:`` mapping such as ``"0.125"`` or ``"nom"``; default: the preset's default) and the
+    geometry ``track`` (:func:`parse_preset`)."""
     data, label, src = _read(name_or_path)
-    return parse_preset(data, label, src, rotor)
+    return parse_preset(data, label, src, rotor, track)
 
 
 def preset_mapping(preset: Preset) -> dict:

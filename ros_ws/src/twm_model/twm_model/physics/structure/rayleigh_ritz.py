@@ -222,13 +222,18 @@ def mass_matrix(asm: Assembly, density_of) -> np.ndarray:
     return sum(density_of(m) * M for m, M in asm.mass.items())
 
 
-def stiffness_matrix(asm: Assembly, elastic_of) -> np.ndarray:
-    """K = Σ_mat c11 K1 + c12 K2 with ``elastic_of(material) -> ElasticConstants`` (complex)."""
-    K = np.zeros(asm.mass[next(iter(asm.mass))].shape, dtype=complex)
+def stiffness_by_material(asm: Assembly, elastic_of) -> dict[str, np.ndarray]:
+    """Each material's share c11 K1 + c12 K2 of K, ``elastic_of(material) -> ElasticConstants`` (complex)."""
+    out = {}
     for m, (k1, k2) in asm.stiff.items():
         el = elastic_of(m)
-        K += el.c11 * k1 + el.c12 * k2
-    return K
+        out[m] = el.c11 * k1 + el.c12 * k2
+    return out
+
+
+def stiffness_matrix(asm: Assembly, elastic_of) -> np.ndarray:
+    """K = Σ_mat c11 K1 + c12 K2 with ``elastic_of(material) -> ElasticConstants`` (complex)."""
+    return sum(stiffness_by_material(asm, elastic_of).values())
 
 
 def coupling(asm: Assembly, ring: str, sectors, field_sign: int, e31: complex, shift: float = 0.0):

@@ -17,10 +17,11 @@ rayleigh_ritz:
   n_in_plane: 10                 # 5.1.1
 
 stator:
-  # Geometry identical to usr60.yaml (3.1.2). The estimated dimensions are fitted HERE, where the thesis
-  # gives constraints for this stator in the characterised ceramic (PZT-4): f_R-R of Table 5.4, capacitance
-  # and k_eff of Table 3.4. The earlier estimate (2.0 mm teeth, 2.561 mm ring) read k_eff 8.45/9.04 % at the
-  # free/clamped Q_m against the measured 9.87/10.14 % (3 % under the tooth-stiffness-corrected target).
+  # Geometry identical to usr60.yaml (3.1.2). The sections below are the a-priori track: the estimated
+  # dimensions are fitted HERE, where the thesis gives constraints for this stator in the characterised
+  # ceramic (PZT-4): f_R-R of Table 5.4, capacitance and k_eff of Table 3.4 (the clamped row, as the motor
+  # clamps the hub). The `calibration` block at the end gives the calibrated track (structure/dimensions.py
+  # names every dimension the thesis does not give).
   rr_inner_m: 0.0100             # clamp radius = flange inner radius at the hub (judgement: hub radius ~1/3 of b)
   segments:
     - name: hub                  # thick centre hub bolted to the housing (3.1.1); rigid, mass/plot only
@@ -30,24 +31,24 @@ stator:
         - {material: phosphor_bronze_544, z_bottom_m: -0.0030, z_top_m: 0.0030}
     - name: flange               # thin flange: supports the ring, "does not significantly contribute to" its
       r_in_m: 0.0100             # bending (3.1.1): f_R-R and k_eff change < 0.2 % for 0.5-1.6 mm
-      r_out_m: 0.018567          # = ring inner radius (fitted, see ring)
+      r_out_m: 0.018583          # = ring inner radius (fitted, see ring)
       layers:                    # flush with the ring's flat underside, 0.8 mm thick (judgement)
-        - {material: phosphor_bronze_544, z_bottom_m: -0.001223, z_top_m: -0.000423}
-    - name: ring                 # thick outer ring; thickness 2.446 mm fitted to Table 5.4 f_R-R (mock stator)
-      r_in_m: 0.018567           # = piezo inner radius, fitted to the mock's Table 3.4 capacitance
+        - {material: phosphor_bronze_544, z_bottom_m: -0.0011815, z_top_m: -0.0003815}
+    - name: ring                 # thick outer ring; thickness 2.363 mm fitted to Table 5.4 f_R-R (mock stator)
+      r_in_m: 0.018583           # = piezo inner radius, fitted to the mock's Table 3.4 capacitance
       r_out_m: 0.0300            # 60 mm diameter (3.1.1)
       layers:
-        - {material: phosphor_bronze_544, z_bottom_m: -0.001223, z_top_m: 0.001223}
+        - {material: phosphor_bronze_544, z_bottom_m: -0.0011815, z_top_m: 0.0011815}
         # single 0.5 mm ring bonded "directly beneath the teeth", "extending to the edge" (3.1.1, 3.1.3); its
         # inner radius fitted to the Table 3.4 capacitance of the mock Shinsei (same geometry, PZT-4)
-        - {material: pzt4, z_bottom_m: -0.001723, z_top_m: -0.001223, piezo_ring: main}
+        - {material: pzt4, z_bottom_m: -0.0016815, z_top_m: -0.0011815, piezo_ring: main}
   teeth:
     - count: 72                  # 3.1.1
       material: phosphor_bronze_544
-      z_base_m: 0.001223
-      z_tip_m: 0.002962          # tooth height 1.739 mm: the tooth mass, fitted to the mock's Table 3.4 k_eff
+      z_base_m: 0.0011815
+      z_tip_m: 0.0027255          # tooth height 1.544 mm: the tooth mass, fitted to the mock's Table 3.4 k_eff
                                  # (target corrected for the neglected tooth stiffness, see fit_geometry)
-      r_base_in_m: 0.018567      # trapezoidal radial section (3.1.1): base spans the ring over the piezo ...
+      r_base_in_m: 0.018583      # trapezoidal radial section (3.1.1): base spans the ring over the piezo ...
       r_base_out_m: 0.0300
       r_tip_in_m: 0.0270         # ... tip narrower, 3 mm (judgement; wider than the 1.62 mm rotor lip it carries)
       r_tip_out_m: 0.0300
@@ -66,6 +67,8 @@ stator:
     mode_rotation_wavelengths: 0.09375   # 3 lambda/32 (Table 3.5)
     temp_coeff_per_k: -4.0e-4            # -0.4 % per 10 K (5.3.2)
     f_rr_thesis_hz: 38975.0              # Table 5.4 Rayleigh-Ritz: the fitting target (+-3 %)
+    admittance: mock_shinsei_clamped     # modal damping: Table 3.4 Q_m 418, hub clamped as in the motor (free:
+                                         # 920; "clamping of the hub introduces considerable damping", 3.2.1)
     source: "Table 5.4"
 
 rotor:
@@ -75,7 +78,7 @@ rotor:
   # The B0,9 mode is lip-dominated ("predominantly influenced by the geometry of the thick outer ring ... lip",
   # 3.1.5): the flange is the thinnest (0.1 mm steps) for which the deflection of every rotor of the array
   # rises all the way to the lip instead of peaking inside the flange (1.1 mm: the 0.135 in rotor's flange
-  # bulges 4 % above the lip; 1.0 mm, the earlier estimate: 14 %).
+  # bulges 4 % above the lip; 1.0 mm: 14 %).
   temp_coeff_per_k: -3.0e-4      # -0.3 % per 10 K (5.3.2)
   lip_segment: lip
   polymer:
@@ -146,3 +149,13 @@ thermal:
   g_housing_ambient: 0.23   # [W/K]
   g_stator_air: 0.40        # [W/K]
   g_rotor_air: 0.20         # [W/K]
+
+calibration:
+  # The calibrated track (the default for emulation): the Shinsei family's one geometric scalar, set from one
+  # Table 4.1 row's no-load speed; the piezo inner radius and ring thickness re-fitted to Table 3.4 C and
+  # Table 5.4 f_R-R with it, k_eff then a check (`python -m twm_model.reports.calibration` re-derives this;
+  # the same block in mock_shinsei.yaml and usr60.yaml: one stator geometry, 3.1.2).
+  dimension: tooth_height
+  value_m: 0.0027469
+  refit: {piezo_inner_radius: 0.0184883, ring_thickness: 0.0029141}
+  row: "mock_shinsei 0.125 in, 150 V_p, 41.9 kHz: no-load speed 122 rpm (Table 4.1)"

@@ -17,9 +17,10 @@ rayleigh_ritz:
 
 stator:
   # Symmetric stator shared by the one- and two-sided motors (3.1.4).
-  # The earlier estimate (4.0 mm wide teeth, piezo 24.2-33.6 mm) read k_eff 6.7/6.6 % against the measured
-  # 7.67/7.89 % (Table 3.4): the piezo rings sat too far from the rim ("away from the radius of maximum
-  # deflection", 3.1.3). With 2.55 mm x 2.0 mm ("blocky", 5.3.1) teeth the rings reach 35.0 mm.
+  # The sections below are the a-priori track (fitted to Table 5.4 f_R-R, Table 3.4 C and k_eff; the rings,
+  # moved inward of the teeth "away from the radius of maximum deflection" (3.1.3), reach 35.3 mm with
+  # 2.32 mm x 2.0 mm "blocky" (5.3.1) teeth); the `calibration` block at the end gives the calibrated track
+  # (structure/dimensions.py names every dimension the thesis does not give).
   rr_inner_m: 0.0120             # clamp radius: outer step of the "multi-stepped" hub (judgement; the hub
                                  # is at a common node of the B0,n modes, 3.1.3)
   segments:
@@ -30,38 +31,38 @@ stator:
         - {material: phosphor_bronze_544, z_bottom_m: -0.0030, z_top_m: 0.0030}
     - name: web                  # thinner step between hub and plate (judgement, 2 mm; 1-3 mm would move
       r_in_m: 0.0120             # f_R-R by < 1 %, as the hub's "relatively insensitive" B0,n modes of 3.1.3,
-      r_out_m: 0.026331          # but k_eff by +2/-4 %; the clamp radius 10-14 mm: < 0.1 %)
+      r_out_m: 0.026649          # but k_eff by +2/-4 %; the clamp radius 10-14 mm: < 0.1 %)
       layers:
         - {material: phosphor_bronze_544, z_bottom_m: -0.0010, z_top_m: 0.0010}
-    - name: plate_piezo          # plate thickness 3.013 mm fitted to Table 5.4 f_R-R (28.935 kHz)
-      r_in_m: 0.026331           # piezo inner radius fitted to the Table 3.4 capacitances
-      r_out_m: 0.035044          # piezo outer radius = tooth inner radius - 20 mil gap (3.1.6)
+    - name: plate_piezo          # plate thickness 2.948 mm fitted to Table 5.4 f_R-R (28.935 kHz)
+      r_in_m: 0.026649           # piezo inner radius fitted to the Table 3.4 capacitances
+      r_out_m: 0.035268          # piezo outer radius = tooth inner radius - 20 mil gap (3.1.6)
       layers:
-        - {material: phosphor_bronze_544, z_bottom_m: -0.0015065, z_top_m: 0.0015065}
-        - {material: pzt4, z_bottom_m: -0.0020065, z_top_m: -0.0015065, piezo_ring: lower}   # 0.5 mm (3.1.3)
-        - {material: pzt4, z_bottom_m: 0.0015065, z_top_m: 0.0020065, piezo_ring: upper}
+        - {material: phosphor_bronze_544, z_bottom_m: -0.001474, z_top_m: 0.001474}
+        - {material: pzt4, z_bottom_m: -0.001974, z_top_m: -0.001474, piezo_ring: lower}   # 0.5 mm (3.1.3)
+        - {material: pzt4, z_bottom_m: 0.001474, z_top_m: 0.001974, piezo_ring: upper}
     - name: plate_teeth
-      r_in_m: 0.035044
+      r_in_m: 0.035268
       r_out_m: 0.0381            # 3 in diameter (3.1.3)
       layers:
-        - {material: phosphor_bronze_544, z_bottom_m: -0.0015065, z_top_m: 0.0015065}
+        - {material: phosphor_bronze_544, z_bottom_m: -0.001474, z_top_m: 0.001474}
   teeth:
     - count: 72                  # rectangular, "blocky" teeth at the outer radius, both faces (3.1.3, 5.3.1)
       material: phosphor_bronze_544
-      z_base_m: 0.0015065
-      z_tip_m: 0.0035065         # height 2.0 mm (judgement)
-      r_base_in_m: 0.035552      # radial width 2.548 mm fitted to the Table 3.4 k_eff (one- and two-sided): it
+      z_base_m: 0.001474
+      z_tip_m: 0.003474         # height 2.0 mm (judgement)
+      r_base_in_m: 0.035776      # radial width 2.324 mm fitted to the Table 3.4 k_eff (one- and two-sided): it
       r_base_out_m: 0.0381       # places the piezo rings, which end 20 mil inside the teeth (3.1.6)
-      r_tip_in_m: 0.035552
+      r_tip_in_m: 0.035776
       r_tip_out_m: 0.0381
       slit_width_m: 0.0008       # judgement (~25 % of the 3.2 mm pitch)
     - count: 72
       material: phosphor_bronze_544
-      z_base_m: -0.0015065
-      z_tip_m: -0.0035065
-      r_base_in_m: 0.035552
+      z_base_m: -0.001474
+      z_tip_m: -0.003474
+      r_base_in_m: 0.035776
       r_base_out_m: 0.0381
-      r_tip_in_m: 0.035552
+      r_tip_in_m: 0.035776
       r_tip_out_m: 0.0381
       slit_width_m: 0.0008
   piezo_rings:
@@ -82,6 +83,8 @@ stator:
     temp_coeff_per_k: -5.0e-4    # steeper than the USR60's -0.4 %/10 K: the piezo-heavy symmetric stator is
                                  # "more temperature dependent" (3.2.1, Fig. 3.22, no number legible); placeholder
     f_rr_thesis_hz: 28935.0      # Table 5.4 Rayleigh-Ritz: fitting target (+-3 %)
+    admittance: one_sided        # modal damping: Table 3.4 Q_m 490 (hub bolted; the symmetric stators are
+                                 # insensitive to the hub boundary condition, 3.2.1)
     source: "Table 5.4; rotation Table 3.5"
 
 rotor:
@@ -89,7 +92,7 @@ rotor:
   # the lip and flange are shared with the two-sided rotors, the hub differs.
   # Lip-dominated B0,9 mode (3.1.5): the flange is the thinnest (0.1 mm steps) for which the deflection of
   # every prototype rotor (one-sided 0.150-0.180 in, two-sided 0.170-0.190 in) rises all the way to the lip
-  # (1.6 mm: the 0.190 in rotor's flange bulges 3 % above the lip; 1.2 mm, the earlier estimate: 60 %).
+  # (1.6 mm: the 0.190 in rotor's flange bulges 3 % above the lip; 1.2 mm: 60 %).
   # Check of the scaling: flange 1.7 / 1.2 mm, lip 1.91 / 1.62 mm against the USR60 rotor.
   temp_coeff_per_k: -3.0e-4
   lip_segment: lip
@@ -185,3 +188,13 @@ thermal:
   g_housing_ambient: 0.30   # [W/K] h ~12 W/(m^2 K) over ~0.025 m^2
   g_stator_air: 0.70        # [W/K] forced air around and under the stator and through the teeth (Figure 3.40a)
   g_rotor_air: 0.30         # [W/K] inlet jet on the rotor (Figure 3.39)
+
+calibration:
+  # The calibrated track (the default for emulation): the prototype family's one geometric scalar, set from
+  # one Table 4.1 row's no-load speed; the piezo inner radius and plate thickness re-fitted to Table 3.4 C and
+  # Table 5.4 f_R-R with it, k_eff then a check (`python -m twm_model.reports.calibration` re-derives this;
+  # the same block in one_sided.yaml and two_sided.yaml: one stator design, 3.1.4).
+  dimension: tooth_height
+  value_m: 0.0038746
+  refit: {piezo_inner_radius: 0.0265283, plate_thickness: 0.0039055}
+  row: "one_sided 0.170 in, 150 V_p, 31.2 kHz: no-load speed 93 rpm (Table 4.1)"

@@ -18,7 +18,8 @@ rayleigh_ritz:
 stator:
   # The USR60 stator has "identical geometry and dimensions" to the mock Shinsei (3.1.2): every dimension
   # below is shared with mock_shinsei.yaml and was fitted there (PZT-4: Table 5.4 f_R-R, Table 3.4 C, k_eff);
-  # this stator's own Table 3.4 C and k_eff are checks (N-61 constants are supplier ratios, 3.3.1).
+  # this stator's own Table 3.4 C and k_eff are checks (N-61 constants are supplier ratios, 3.3.1). As there,
+  # the sections are the a-priori track and the `calibration` block at the end the calibrated one.
   rr_inner_m: 0.0100             # clamp radius = flange inner radius at the hub (judgement: hub radius ~1/3 of b)
   segments:
     - name: hub                  # thick centre hub bolted to the housing (3.1.1); rigid, mass/plot only
@@ -28,24 +29,24 @@ stator:
         - {material: phosphor_bronze_544, z_bottom_m: -0.0030, z_top_m: 0.0030}
     - name: flange               # thin flange: supports the ring, "does not significantly contribute to" its
       r_in_m: 0.0100             # bending (3.1.1): f_R-R and k_eff change < 0.2 % for 0.5-1.6 mm
-      r_out_m: 0.018567          # = ring inner radius (fitted, see ring)
+      r_out_m: 0.018583          # = ring inner radius (fitted, see ring)
       layers:                    # flush with the ring's flat underside, 0.8 mm thick (judgement)
-        - {material: phosphor_bronze_544, z_bottom_m: -0.001223, z_top_m: -0.000423}
-    - name: ring                 # thick outer ring; thickness 2.446 mm fitted to Table 5.4 f_R-R (mock stator)
-      r_in_m: 0.018567           # = piezo inner radius, fitted to the mock's Table 3.4 capacitance
+        - {material: phosphor_bronze_544, z_bottom_m: -0.0011815, z_top_m: -0.0003815}
+    - name: ring                 # thick outer ring; thickness 2.363 mm fitted to Table 5.4 f_R-R (mock stator)
+      r_in_m: 0.018583           # = piezo inner radius, fitted to the mock's Table 3.4 capacitance
       r_out_m: 0.0300            # 60 mm diameter (3.1.1)
       layers:
-        - {material: phosphor_bronze_544, z_bottom_m: -0.001223, z_top_m: 0.001223}
+        - {material: phosphor_bronze_544, z_bottom_m: -0.0011815, z_top_m: 0.0011815}
         # single 0.5 mm ring bonded "directly beneath the teeth", "extending to the edge" (3.1.1, 3.1.3); its
         # inner radius fitted to the Table 3.4 capacitance of the mock Shinsei (same geometry, PZT-4)
-        - {material: nepec_n61, z_bottom_m: -0.001723, z_top_m: -0.001223, piezo_ring: main}
+        - {material: nepec_n61, z_bottom_m: -0.0016815, z_top_m: -0.0011815, piezo_ring: main}
   teeth:
     - count: 72                  # 3.1.1
       material: phosphor_bronze_544
-      z_base_m: 0.001223
-      z_tip_m: 0.002962          # tooth height 1.739 mm: the tooth mass, fitted to the mock's Table 3.4 k_eff
+      z_base_m: 0.0011815
+      z_tip_m: 0.0027255          # tooth height 1.544 mm: the tooth mass, fitted to the mock's Table 3.4 k_eff
                                  # (target corrected for the neglected tooth stiffness, see fit_geometry)
-      r_base_in_m: 0.018567      # trapezoidal radial section (3.1.1): base spans the ring over the piezo ...
+      r_base_in_m: 0.018583      # trapezoidal radial section (3.1.1): base spans the ring over the piezo ...
       r_base_out_m: 0.0300
       r_tip_in_m: 0.0270         # ... tip narrower, 3 mm (judgement; wider than the 1.62 mm rotor lip it carries)
       r_tip_out_m: 0.0300
@@ -66,6 +67,9 @@ stator:
     mode_rotation_wavelengths: 0.03125   # lambda/32 (Table 3.5)
     temp_coeff_per_k: -4.0e-4            # -0.4 % per 10 K for the metal stator (5.3.2)
     f_rr_thesis_hz: null                 # the thesis gives no R-R value for the authentic USR60
+    admittance: usr60                    # modal damping: Table 3.4 Q_m 1408/1205 (red/white), stator bolted
+                                         # to the housing as in the motor (its traces "no different when the hub
+                                         # is free", 3.2.1)
     source: "Table 3.5 mean x 0.996 (5.3.2); delta f Table 3.5; rotation Table 3.5"
 
 rotor:
@@ -75,7 +79,7 @@ rotor:
   # The B0,9 mode is lip-dominated ("predominantly influenced by the geometry of the thick outer ring ... lip",
   # 3.1.5): the flange is the thinnest (0.1 mm steps) for which the deflection of every rotor of the array
   # rises all the way to the lip instead of peaking inside the flange (1.1 mm: the 0.135 in rotor's flange
-  # bulges 4 % above the lip; 1.0 mm, the earlier estimate: 14 %).
+  # bulges 4 % above the lip; 1.0 mm: 14 %).
   temp_coeff_per_k: -3.0e-4      # -0.3 % per 10 K (5.3.2)
   lip_segment: lip
   polymer:
@@ -193,3 +197,13 @@ thermal:
   g_housing_ambient: 0.23   # [W/K] natural convection + radiation, h ~12 W/(m^2 K) over ~0.015 m^2, plus the mount
   g_stator_air: 0.40        # [W/K] forced air over the stator faces and teeth, h ~65 W/(m^2 K) over ~0.006 m^2
   g_rotor_air: 0.20         # [W/K] forced air impinging on the rotor (3.4.2: the jet hits the rotor first)
+
+calibration:
+  # The calibrated track (the default for emulation): the Shinsei family's one geometric scalar, set from one
+  # Table 4.1 row's no-load speed; the piezo inner radius and ring thickness re-fitted to Table 3.4 C and
+  # Table 5.4 f_R-R with it, k_eff then a check (`python -m twm_model.reports.calibration` re-derives this;
+  # the same block in mock_shinsei.yaml and usr60.yaml: one stator geometry, 3.1.2).
+  dimension: tooth_height
+  value_m: 0.0027469
+  refit: {piezo_inner_radius: 0.0184883, ring_thickness: 0.0029141}
+  row: "mock_shinsei 0.125 in, 150 V_p, 41.9 kHz: no-load speed 122 rpm (Table 4.1)"
