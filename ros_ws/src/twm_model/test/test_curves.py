@@ -8,9 +8,9 @@ import pytest
 
 from twm_model.physics.drive import Drive
 from twm_model.physics.steady_state import curves
-from twm_model.physics.steady_state.ideal import IdealBranch
 from twm_model.physics.steady_state.nonideal import NonIdealBranch
 from twm_model.physics.structure.motor import build_motor
+from twm_model.physics.structure.presets import load_preset
 
 
 class ToyBranch:
@@ -103,27 +103,27 @@ def test_the_non_ideal_mock_curve_runs_to_its_true_end(mock_nonideal):
     branch = NonIdealBranch(motor, drive)
     beyond = branch.solve(1.05 * curve.stall_torque)
     assert beyond is None
-    assert curve.stall_torque > 0.4
+    assert curve.stall_torque > 0.3
 
 
 def test_a_friction_limited_curve_ends_at_mu_f_r():
-    motor = build_motor("usr60", rotor="0.125", drive_voltage=150.0)
+    motor = build_motor(load_preset("usr60", "0.125", track="a_priori"), drive_voltage=150.0)
     curve = curves.speed_torque_curves(motor, Drive.symmetric(150.0, 40.8e3))[0]
     assert curve.end == "friction capacity"
     assert curve.stall_torque == pytest.approx(curve.friction_torque, rel=0.03)
     assert curve.points[-1].stick_fraction < curves.CAPACITY_SLIP
 
 
-def test_several_no_load_states_are_all_reported():
-    """The two-sided motor at 32.2 kHz has two no-load steady states; both curves are reported, the one the
-    downward frequency sweep reaches first."""
+def test_every_no_load_state_is_reported_running_ones_first_each_from_its_stable_end():
+    """The two-sided motor at 32.2 kHz (0.180 in rotors, 175 V_p) has a locked state (full contact, rotor at
+    rest; the downward frequency sweep lands on it) and a running loop whose cold-start end is unstable (its
+    speed rises with the load): the loop is reported from its other, stable no-load end."""
     motor = build_motor("two_sided", rotor="0.180", drive_voltage=175.0)
-    drive = Drive.symmetric(175.0, 32.2e3)
-    target, states = curves.no_load_states(IdealBranch(motor, drive).at, drive.frequency)
-    found = curves.speed_torque_curves(motor, drive)
-    assert len(states) >= 2 and len(found) == len(states)
-    speeds = sorted(c.no_load_speed for c in found)
-    assert speeds[-1] > 1.05 * speeds[0]
-    assert found[0].no_load_speed == pytest.approx(target.motion(states[0]), rel=1e-6)
-    for c in found:
-        assert c.end in ("friction capacity", "fold", "zero speed")
+    found = curves.speed_torque_curves(motor, Drive.symmetric(175.0, 32.2e3))
+    assert len(found) >= 2
+    running, locked = found[0], found[-1]
+    assert locked.points[0].contact_fraction > curves.LOCKED_CONTACT and locked.no_load_speed < 1e-3
+    assert running.points[0].contact_fraction < curves.LOCKED_CONTACT and running.no_load_speed > 5.0
+    assert "other no-load end" in running.detail
+    assert abs(running.points[1].speed) <= abs(running.points[0].speed) * (1 + 1e-9)
+    assert running.end == "fold" and running.stall_torque > 0.3

@@ -18,7 +18,9 @@ A drive can have several no-load steady states (the contact stiffens the stator'
 folds over). :func:`no_load_states` collects those met by continuation in the drive frequency from above,
 the way a driver sweeps down toward resonance (and a motor started from rest settles in), and the cold
 start's, and traces a curve from each. Two no-load states can be the two ends of one loop through a fold:
-each curve then runs from its own no-load state to that fold.
+each curve then runs from its own no-load state to that fold. With strong contact (two faces) there can be a
+locked state too, the polymer compressed all round and the wave too small to lift it: it is reported after
+the running ones.
 """
 
 from dataclasses import dataclass, field
@@ -38,6 +40,8 @@ FOLD_DROP = 1e-3
 #: A state is unstable under a constant load where its speed rises with the load faster than this fraction of
 #: the no-load speed per μ f r.
 UNSTABLE_SLOPE = 1e-3
+#: A no-load state in contact over more than this fraction of the annulus-period is locked (module docstring).
+LOCKED_CONTACT = 0.999
 #: No-load search in frequency: from this factor above the drive frequency down to (1 - FREQUENCY_BEYOND).
 FREQUENCY_START = 1.04
 FREQUENCY_BEYOND = 0.02
@@ -101,11 +105,6 @@ class Curve:
         return self._stable("efficiency")
 
     @property
-    def stable_at_no_load(self):
-        """The no-load state holds under a small load (speed falls as the load rises)."""
-        return len(self.points) < 2 or abs(self.points[1].speed) < abs(self.points[0].speed)
-
-    @property
     def no_load_speed(self):
         """|speed| at no load [rad/s]."""
         return float(abs(self.points[0].speed)) if self.points else 0.0
@@ -167,6 +166,17 @@ def trace(branch, y0, max_steps=150):
         restarts.append(resumed[0])
         load, y = resumed[0], resumed[1]
     kept = [s for s in steps if branch.motion(s.y) > 0.0 and s.p >= 0.0]
+    if reason == "back to no load" and len(kept) > 2 and _rising(branch, kept[0], kept[1], cap):
+        # the start's speed rises with the load (unstable: J dΩ/dt = τ(Ω) - τ_load grows any excess): the
+        # motor runs at the loop's other no-load end, where the curve is then reported from
+        a, b = steps[-2], steps[-1]
+        w = a.p / (a.p - b.p)
+        far = branch.solve(0.0, (1.0 - w) * a.y + w * b.y)
+        if far is not None:
+            kept = [continuation.Step(far, 0.0, branch.residual(far, 0.0, False)[3], b.tangent, 0)] + kept[::-1]
+            notes.append(f"the start ({branch.motion(steps[0].y):.4g} rad/s) is unstable: its speed rises with the "
+                         "load; reported from the loop's other no-load end")
+            reason = "back to no load (reported from the stable end)"
     points = tuple(branch.point(s.y, s.p, s.response) for s in kept)
     loads = np.array([s.p for s in kept])
     motion = np.array([branch.motion(s.y) for s in kept])
@@ -197,8 +207,19 @@ def trace(branch, y0, max_steps=150):
         unstable = np.zeros(1, bool)
     stable = ~unstable | (index == 0)
     folds = int(np.sum(np.diff(np.sign(np.diff(loads))) != 0)) if len(points) > 2 else 0
+    if reason == "back to no load":  # the loop's far end: another no-load state
+        a, b = steps[-2], steps[-1]
+        w = a.p / (a.p - b.p)
+        notes.append(f"the branch returns to no load at {(1 - w) * branch.motion(a.y) + w * branch.motion(b.y):.4g} "
+                     "rad/s")
     detail = "; ".join([f"continuation: {reason}", f"{folds} turning point(s) in the load"] + notes)
     return Curve(points, stable, stall, end, detail, cap, tuple(restarts))
+
+
+def _rising(branch, a, b, cap):
+    """Whether the speed rises with the load from step a to b by more than UNSTABLE_SLOPE."""
+    ma, mb = branch.motion(a.y), branch.motion(b.y)
+    return (b.p - a.p) > 0.0 and (mb - ma) / (b.p - a.p) * cap / ma > UNSTABLE_SLOPE
 
 
 def _frequency_residual(branch_at, relative_step=1e-5):
@@ -256,42 +277,53 @@ def no_load_states(branch_at, frequency, max_steps=200):
     return target, states
 
 
-def speed_torque_curves(motor, drive, model="ideal", grid=DEFAULT_GRID):
-    """Every curve of ``motor`` under ``drive`` (a symmetric, ideal-wave drive), one per no-load branch.
+def no_load_starts(motor, drive, model="ideal", grid=DEFAULT_GRID):
+    """The no-load states of ``motor`` under ``drive`` (a symmetric, ideal-wave drive), as (branch, state) pairs in
+    the order :func:`no_load_states` finds them (a driver sweeping down in frequency reaches the first), the
+    running ones first: a state whose contact never opens (contact fraction above :data:`LOCKED_CONTACT`:
+    the wave is smaller than the polymer's static compression, the rotor at rest) is a locked branch, listed
+    last.
 
     Parameters
     ----------
     model : str
         ``ideal`` (the motor's degenerate pair, :class:`~.ideal.IdealBranch`) or ``nonideal`` (its split and
-        rotated pair, :class:`~.nonideal.NonIdealBranch`, started on each ideal no-load branch of the
+        rotated pair, :class:`~.nonideal.NonIdealBranch`, each started on an ideal no-load state of the
         degenerate motor and brought to the split by the homotopy of :func:`~.nonideal.solve_path`).
-
-    Returns
-    -------
-    list of Curve
-        One per distinct branch (:func:`no_load_states`), those stable at no load first, in the order found
-        (a driver sweeping down in frequency reaches the first); empty when no steady state was found.
     """
     if model not in ("ideal", "nonideal"):
         raise ValueError(f"model must be 'ideal' or 'nonideal', got {model!r}")
     degenerate = None
     if model == "nonideal":
         degenerate = (np.full(2, motor.stator.lam.mean()), np.full(2, motor.rotor.lam.mean()))
-
     target, states = no_load_states(IdealBranch(motor, drive, eigenvalues=degenerate).at, drive.frequency)
-    curves = []
-    for y in states:
-        if model == "ideal":
-            curve = trace(target, y)
-        else:
-            start = target.point(y, 0.0, target.residual(y, 0.0)[3])
-            sol, _, _ = solve_path(motor, drive, 0.0, grid, start=start)
-            if not sol.converged:
-                continue
-            curve = trace(NonIdealBranch(motor, drive, grid), sol.x)
-        same = [c for c in curves if abs(c.stall_torque - curve.stall_torque) <= 1e-3 * curve.friction_torque
+    points = [target.point(y, 0.0, target.residual(y, 0.0)[3]) for y in states]
+    order = sorted(range(len(states)), key=lambda i: points[i].contact_fraction > LOCKED_CONTACT)
+    if model == "ideal":
+        return [(target, states[i]) for i in order]
+    branch = NonIdealBranch(motor, drive, grid)
+    out = []
+    for i in order:
+        sol, _, _ = solve_path(motor, drive, 0.0, grid, start=points[i])
+        if sol.converged and branch.motion(sol.x) > 0.0:
+            out.append((branch, sol.x))
+    return out
+
+
+def speed_torque_curves(motor, drive, model="ideal", grid=DEFAULT_GRID):
+    """Every curve of ``motor`` under ``drive``, one per distinct no-load state (:func:`no_load_starts`, whose
+    ``model`` argument this takes).
+
+    Returns
+    -------
+    list of Curve
+        In the order found: the first is the branch a driver reaches; empty when no steady state was found.
+    """
+    found = []
+    for branch, y in no_load_starts(motor, drive, model, grid):
+        curve = trace(branch, y)
+        same = [c for c in found if abs(c.stall_torque - curve.stall_torque) <= 1e-3 * curve.friction_torque
                 and abs(c.no_load_speed / curve.no_load_speed - 1.0) < 1e-3]
         if not same:
-            curves.append(curve)
-    stable = [c for c in curves if c.stable_at_no_load]
-    return stable + [c for c in curves if not c.stable_at_no_load]
+            found.append(curve)
+    return found
