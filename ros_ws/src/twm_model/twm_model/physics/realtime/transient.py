@@ -101,7 +101,8 @@ def _electrical(lam_tab, theta_tab, cp_tab, sensor_tab, c_sensor_tab, g_v, g_t, 
     the linear data at drive level ``level`` [V] and stator temperature ``temp`` [K] (bilinear in the map's
     tables; an empty ``sensor_tab``: no sensor electrode), then into ``out`` (9, complex): currents I_A, I_B
     (2.74) [A], sensor voltage (2.61) [V] (NaN without one), input power P_em + P_diel (5.18, 5.21), P_diel,
-    the piezoelectric loss P_em - ½ Re((iωZ)ᴴ Θ̃ V) (5.23), the stator damping loss (5.24) [W], λ_c, λ_s.
+    the coupling term P_em - ½ Re((iωZ)ᴴ Θ̃ V) = -ω Re(Vᴴ (Im Θ̃)ᵀ Z) (5.23; exactly 0 with the measured
+    damping's real Θ̃), the stator damping loss (5.24) [W], λ_c, λ_s.
 
     The fundamental-only form of :mod:`.performance` (``test_transient`` checks they agree), compiled for the
     time-marching loop.
@@ -117,11 +118,12 @@ def _electrical(lam_tab, theta_tab, cp_tab, sensor_tab, c_sensor_tab, g_v, g_t, 
         out[k] = iw * (coupled + cp[k] * v[k])
         p_em += 0.5 * (np.conj(v[k]) * iw * coupled).real
         p_diel += 0.5 * (np.conj(v[k]) * iw * cp[k] * v[k]).real
-    work = 0.0
+    coupling = 0.0
     damping = 0.0
     for j in range(2):
         rate = np.conj(iw * z[j])
-        work += 0.5 * (rate * (theta[j, 0] * v[0] + theta[j, 1] * v[1])).real
+        for k in range(2):  # P_em - the coupling work (5.23) = -ω Re(Vᴴ (Im Θ̃)ᵀ Z): 0 for a real Θ̃
+            coupling -= omega * (np.conj(v[k]) * theta[j, k].imag * z[j]).real
         damping += 0.5 * (rate * lam[j] * z[j]).real
     out[2] = np.nan
     if sensor_tab.shape[0] > 0:
@@ -129,7 +131,7 @@ def _electrical(lam_tab, theta_tab, cp_tab, sensor_tab, c_sensor_tab, g_v, g_t, 
         out[2] = -(z[0] * sensor[0] + z[1] * sensor[1]) / _bilinear(c_sensor_tab, g_v, g_t, level, temp)
     out[3] = p_em + p_diel
     out[4] = p_diel
-    out[5] = p_em - work
+    out[5] = coupling
     out[6] = damping
     out[7] = lam[0]
     out[8] = lam[1]

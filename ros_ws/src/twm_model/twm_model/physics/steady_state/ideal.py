@@ -227,7 +227,7 @@ def _performance(motor, drive, problem, direction, major, sol):
     p_diel = performance.dielectric_power(omega, voltage, s.cp)
     losses = performance.Losses(
         dielectric=p_diel,
-        piezoelectric=p_em - performance.coupling_work(omega, voltage, s.theta, stator),
+        piezoelectric=performance.piezoelectric_power(omega, voltage, s.theta, stator),
         stator=performance.vibration_power(omega, problem.lam_s, stator),
         rotor=faces * performance.vibration_power(omega, problem.lam_r, rotor),
         polymer_normal=resp.loss_normal, polymer_shear=resp.loss_shear, friction=resp.loss_friction,

@@ -172,7 +172,7 @@ def point(motor, drive, prob, sol):
     p_diel = performance.dielectric_power(omega, voltage, s.cp, orders)
     losses = performance.Losses(
         dielectric=p_diel,
-        piezoelectric=p_em - performance.coupling_work(omega, voltage, s.theta, stator, orders),
+        piezoelectric=performance.piezoelectric_power(omega, voltage, s.theta, stator, orders),
         stator=performance.vibration_power(omega, prob.lam_s, stator, orders),
         rotor=faces * performance.vibration_power(omega, prob.lam_r, rotor, orders),
         polymer_normal=resp.loss_normal, polymer_shear=resp.loss_shear, friction=resp.loss_friction,

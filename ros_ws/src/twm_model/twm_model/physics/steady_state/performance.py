@@ -11,16 +11,19 @@ import numpy as np
 
 @dataclass(frozen=True)
 class Losses:
-    """Loss breakdown (5.40) [W], plus the piezoelectric-coupling loss of a complex d31.
+    """Loss breakdown (5.40) [W]: dielectric, stator, rotor, polymer normal and shear, friction (the six-way
+    breakdown), plus the coupling term of a complex Θ̃ and the numerical damping.
 
     Attributes
     ----------
     dielectric : float
         ½ Re(iω Vᴴ C_p V) (5.21): loss tangent of the permittivity.
     piezoelectric : float
-        ½ Re(iω Vᴴ Θ̃ᵀ Z) - ½ Re((iωZ)ᴴ Θ̃ V): the electrical power the coupling draws (2.74) minus the
-        mechanical power it delivers (5.23). Zero for a real Θ̃; with d31 = d31'(1 - i/Q_p) (2.7) it is
-        the piezoelectric loss, which (5.19)-(5.26) fold into P_electromech.
+        The electrical power the coupling draws (2.74) minus the mechanical power it delivers (5.23),
+        -ω Re(Vᴴ (Im Θ̃)ᵀ Z) (:func:`piezoelectric_power`). Zero with the measured stator damping (real Θ̃). With
+        the material damping (d31 = d31'(1 - i/Q_p), 2.7) it is the cross term of the piezoceramic's loss form:
+        negative above resonance, where the motors run; only its sum with the ceramic's elastic (in ``stator``)
+        and dielectric losses is never negative.
     stator, rotor : float
         Vibration damping ½ Re((iωZ)ᴴ Λ Z) of stator (5.24) and rotor(s) (5.28).
     polymer_normal, polymer_shear, friction : float
@@ -73,6 +76,12 @@ def dielectric_power(omega, voltage, capacitance, orders=(1,)):
 def electromechanical_power(omega, voltage, theta, modal, orders=(1,)):
     """Electrical power drawn through the coupling, ½ Re Σ Vᴴ Θ̃ᵀ (inω Z) (5.18, 5.20) [W]."""
     return parseval_power(voltage, _rate(omega, orders, np.atleast_2d(modal) @ theta))
+
+
+def piezoelectric_power(omega, voltage, theta, modal, orders=(1,)):
+    """P_em (5.20) minus the coupling work (5.23): -ω Σ n Re(V⁽ⁿ⁾ᴴ (Im Θ̃)ᵀ Z⁽ⁿ⁾) [W], exactly 0 for a real Θ̃."""
+    rate = np.asarray(orders, float)[:, None] * (np.atleast_2d(modal) @ np.asarray(theta).imag)
+    return -float(omega * np.real(np.vdot(np.atleast_2d(voltage), rate)))
 
 
 def coupling_work(omega, voltage, theta, modal, orders=(1,)):
