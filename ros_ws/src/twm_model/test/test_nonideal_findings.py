@@ -5,9 +5,8 @@ import numpy as np
 import pytest
 
 from twm_model.physics.drive import Drive
-from twm_model.physics.steady_state import nonideal
+from twm_model.physics.steady_state import curves, nonideal
 from twm_model.physics.structure.motor import build_motor
-from twm_model.reports import validation
 
 RPM = 2 * np.pi / 60
 PHASES_DEG = [90, 75, 60, 45, 30, 15, 5, -5, -15, -30, -45, -60, -75, -90]
@@ -54,7 +53,7 @@ def test_non_ideal_curves_coincide_with_the_ideal_ones_at_the_higher_frequencies
           "peak efficiency [%]")
     for f in (41.7e3, 42.5e3, 43.5e3):
         drive = Drive.symmetric(150.0, f)
-        a, b = validation.ideal_curve(ideal, drive), validation.nonideal_curve(split, drive)
+        a, b = curves.speed_torque_curves(ideal, drive)[0], curves.speed_torque_curves(split, drive, "nonideal")[0]
         rows[f] = (a, b)
         print(f"  {f / 1e3:.1f}  {a.no_load_speed / RPM:6.1f} / {b.no_load_speed / RPM:6.1f}"
               f"  {100 * a.stall_torque:5.1f} / {100 * b.stall_torque:5.1f}"

@@ -8,17 +8,18 @@ from pathlib import Path
 import numpy as np
 
 from ..physics.drive import Drive
+from ..physics.steady_state import curves as steady_curves
 from ..physics.structure.motor import build_motor
 from ..physics.structure.presets import PresetError, load_preset
-from .validation import NCM, RPM, ideal_curve, nonideal_curve
+from .validation import NCM, RPM
 
 
 def compute(preset, rotor, voltage, frequencies, nonideal=False):
     """Curves {frequency [Hz]: steady_state.curves.Curve} at drive amplitude ``voltage`` [V peak]: the branch a
     driver reaches."""
     motor = build_motor(preset, rotor=rotor, drive_voltage=voltage, ideal=not nonideal)
-    solve = nonideal_curve if nonideal else ideal_curve
-    return {f: solve(motor, Drive.symmetric(voltage, f)) for f in frequencies}
+    model = "nonideal" if nonideal else "ideal"
+    return {f: steady_curves.speed_torque_curves(motor, Drive.symmetric(voltage, f), model)[0] for f in frequencies}
 
 
 def write(curves, title, out_prefix):

@@ -45,7 +45,7 @@ from ..structure.motor import build_motor
 from ..structure.presets import load_preset, preset_mapping
 
 #: Bump when the map's content or meaning changes, to invalidate cached maps.
-MAP_VERSION = 4
+MAP_VERSION = 5
 
 # Output channels of the map.
 (K_PLUS_RE, K_PLUS_IM, K_MINUS_RE, K_MINUS_IM, TORQUE, R_PLUS_RE, R_PLUS_IM, R_MINUS_RE, R_MINUS_IM, HEIGHT,
