@@ -11,8 +11,9 @@ row. The spread each comparison allows is the measurements' own:
   vibrometer readings differ (3.2.2);
 * k_eff: the bias-corrected target and tolerance of reports.fit_geometry (the rigid teeth of the model read
   k_eff low by an estimated b; spread of the free/clamped and one-/two-sided rows, mode rotation, Q_m);
-* C: the arrays' range, at least ±1 % (USR60 red/white 0.8 %, one-sided 0.7 %; the two-sided arrays differ
-  by 10 %, unexplained in the thesis).
+* C: the range of the stator design's arrays, at least ±1 % (:func:`design_capacitances`: the one- and
+  two-sided stators are one design whose four arrays span 25.0-27.8 nF per 18 sectors; the thesis leaves the
+  two-sided arrays' 10 % difference unexplained).
 
 The USR60's C and k_eff depend on NEPEC N-61 constants that are Table 3.6 supplier ratios (3.3.1, lower
 confidence); they are reported, not expected to hold.
@@ -72,6 +73,18 @@ class Comparison:
         return self.quantity not in LOWER_CONFIDENCE.get(self.stator, ())
 
 
+def design_capacitances(p) -> list[float]:
+    """Table 3.4 capacitances [nF] of every array of ``p``'s stator design, per the preset's active sectors: the
+    mock's two rows for the Shinsei stator in PZT-4 (the USR60's own two for N-61), the four rows of the one- and
+    two-sided stators (one design, 3.1.4; the one-sided arrays have 17 of 18 sectors active)."""
+    if p.stator_modal.admittance in ("one_sided", "two_sided"):
+        per = 17 if p.stator_modal.admittance == "one_sided" else 18
+        return [r["capacitance_nf"] * per / (17 if r["stator"] == "one_sided" else 18) for r in stator_admittance()
+                if r["stator"] in ("one_sided", "two_sided")]
+    key = "usr60" if p.stator_modal.admittance == "usr60" else "mock_shinsei"
+    return [r["capacitance_nf"] for r in stator_admittance() if r["stator"].startswith(key)]
+
+
 def compare(name: str) -> list[Comparison]:
     """Every Table 3.4 comparison of preset ``name``'s stator (its calibrated, emulated geometry by default;
     ``name`` may also be a loaded Preset of another track)."""
@@ -90,7 +103,7 @@ def compare(name: str) -> list[Comparison]:
     vib = VIBROMETER_KHZ[key]
     q_rows = [r["q_m"] for r in rows if r["q_m"]]
     q_spread = max(Q_SPREAD, (max(q_rows) - min(q_rows)) / (2 * np.mean(q_rows)))
-    caps = [r["capacitance_nf"] for r in rows]
+    caps = design_capacitances(p)
     c_spread = max(C_SPREAD, (max(caps) - min(caps)) / (2 * np.mean(caps)))
     kc = keff_constraint(p)
     out = []
@@ -101,7 +114,7 @@ def compare(name: str) -> list[Comparison]:
         f_spread = abs(f_meas / f_vib - 1.0) + 1.0 / (2.0 * (r["q_m"] or min(q_rows)))
         c_meas = 1e-9 * r["capacitance_nf"]
         out.append(Comparison(key, r["array"], "f_r", f_meas, f_meas, dominant[m].f_r, f_spread))
-        out.append(Comparison(key, r["array"], "capacitance", c_meas, c_meas, models[m].backbone.real, c_spread))
+        out.append(Comparison(key, r["array"], "capacitance", c_meas, c_meas, models[m].static_capacitance, c_spread))
         if r["q_m"]:
             out.append(Comparison(key, r["array"], "q_m", r["q_m"], r["q_m"], higher.q_m, q_spread))
             # the model k_eff against the tooth-stiffness-corrected target (fit_geometry.keff_constraint)

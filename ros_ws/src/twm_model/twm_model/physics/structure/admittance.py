@@ -34,7 +34,7 @@ class Reading:
     k_eff : float
         Effective coupling coefficient (3.3) [-].
     capacitance : float
-        Backbone (quasi-static) capacitance C [F].
+        Low-frequency (quasi-static) capacitance C [F], the C of (3.2).
     """
 
     f_r: float
@@ -52,6 +52,11 @@ class ArrayModel:
     lam: np.ndarray
     theta: np.ndarray
     backbone: complex
+
+    @property
+    def static_capacitance(self) -> float:
+        """Low-frequency capacitance [F]: the backbone plus the pair's static flexibility, C_p + ΘᵀK⁻¹Θ."""
+        return float(self.backbone.real + np.sum(self.theta.real**2 / self.lam.real))
 
     def admittance(self, frequency):
         """Y(f) [S] at drive frequencies ``frequency`` [Hz] (array-like)."""
@@ -84,7 +89,7 @@ def read(model: ArrayModel, mode: str = "higher") -> Reading:
     f_r = _extremum(model, lo, hi, 1.0)
     f_a = _extremum(model, f_r, f_r * 1.05, -1.0, 5001)
     z_r = 1.0 / float(np.abs(model.admittance(f_r)))
-    c = model.backbone.real
+    c = model.static_capacitance
     q_m = f_a**2 / (2.0 * np.pi * f_r * z_r * c * (f_a**2 - f_r**2))
     return Reading(f_r, f_a, q_m, math.sqrt(max(f_a**2 - f_r**2, 0.0) / f_a**2), c)
 
