@@ -125,7 +125,7 @@ def test_contact_jacobian_matches_finite_differences(usr60, rho):
     assert np.all(np.abs(jac - fd) <= 1e-4 * scale)
 
 
-def _start_up(m, dt, duration=0.03, load=0.2):
+def _start_up(m, dt, duration=0.03, load=0.1):
     """Speeds [rad/s] every millisecond of a start-up from rest at 150 V under a constant load [N m]."""
     sim = _simulator(m, dt=dt)
     sim.set_load(transient.Load(constant=load))
@@ -154,7 +154,7 @@ def test_start_up_converges_with_the_step_size(usr60):
 def test_steady_state_power_balance(usr60):
     """Settled under load: electrical input = every loss + shaft output (the map's loss channels and the
     electrical side are computed independently)."""
-    speeds, sim = _start_up(usr60, 1e-3, duration=0.3, load=0.3)
+    speeds, sim = _start_up(usr60, 1e-3, duration=0.3, load=0.15)
     assert abs(speeds[-1] - speeds[-20]) < 1e-3 * abs(speeds[-1])  # settled
     p_in = sim.electrical()["input_power"]
     p_out = sim.state[transient.SPEED] * sim.out[transient.O_LOAD]

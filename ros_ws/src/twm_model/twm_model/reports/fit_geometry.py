@@ -7,6 +7,10 @@
 ``python -m twm_model.reports.fit_geometry --fit``    re-solves the fitted dimensions from the constraints
                                                       and prints the values to put in the YAML files.
 
+These are the a-priori track's dimensions (the sections of the preset files); the calibrated track replaces
+the tooth dimension's k_eff fit by one row's no-load speed (reports.calibration). structure.dimensions names
+every dimension.
+
 Fitted dimensions (all others are recorded judgements in the YAML files):
 
 * USR60 / mock Shinsei stator (shared geometry, fitted on the mock because the thesis's constraints are
@@ -550,8 +554,8 @@ def report(out=None) -> list[dict]:
     t54 = table_5_4()
     fem = rotor_fem_khz()
     for name in P.list_presets():
-        p = P.load_preset(name)
-        print(f"\n== {name} ==", file=out)
+        p = P.load_preset(name, track="a_priori")
+        print(f"\n== {name} (a-priori track; the calibrated one: reports.calibration) ==", file=out)
         m = build_motor(p)
         key = "stator"
         if (name, key) in t54:

@@ -4,7 +4,8 @@ For each stator family, at its calibration row (reports.calibration) on the cali
 of no-load speed, stall torque and peak efficiency per unit change of each named dimension, by central
 differences of ±5 % (at least ±0.05 mm), on the ideal-wave model (the branch a driver reaches). Two columns
 per dimension: the dimension alone, and with the stator's C and f_R-R re-fitted (the piezo inner radius and
-the ring/plate thickness follow, as they do whenever the geometry is re-derived; not for those two).
+the ring/plate thickness follow, as they do whenever the geometry is re-derived; not for those two, nor for
+the rotor's dimensions, which leave both alone).
 """
 
 from __future__ import annotations
@@ -75,7 +76,8 @@ def family_rows(family, verbose=False) -> list[Row]:
     rows = []
     for dim in unknown_dimensions(data):
         alone = _derivative(data, family, dim, False)
-        refitted = None if dim.name in REFIT[layout(data)] else _derivative(data, family, dim, True)
+        stator_only = not dim.name.startswith("rotor_")  # a rotor dimension leaves C and f_R-R of the stator alone
+        refitted = _derivative(data, family, dim, True) if stator_only and dim.name not in REFIT[layout(data)] else None
         rows.append(Row(family.name, dim.name, dim.basis, dim.get(data), alone, refitted))
         if verbose:
             print(f"  {family.name} {dim.name}: {alone} / {refitted}", flush=True)

@@ -394,7 +394,7 @@ def lookup_kernel(fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t
     d/ds.
 
     Beyond the speed-ratio ends the response is held (full slip), except the friction loss, which is
-    continued linearly in s (it grows with the sliding speed).
+    continued linearly in s (it grows with the sliding speed). The loss channels are clipped at 0.
 
     ``cache``: :data:`NO_CACHE`, or :func:`new_cache` for a series of lookups at mostly the same (f, T) (a
     time step's): it keeps both tables' nodes contracted over (f, x) and starts over when (f, T) changes.
@@ -447,6 +447,13 @@ def lookup_kernel(fine, f_f, f_x, f_u, f_s, coarse, c_f, c_x, c_u, c_rho, c_s, t
             if c == LOSS_FRICTION:
                 slope = (near[c] - far[c]) / (edge - inner)
                 out[c] += slope * (s - edge)
+    # every loss is >= 0 at every node; the cubic interpolation may dip below where one vanishes (friction at
+    # full stick): a loss is never negative
+    for c in channels:
+        if c == LOSS_NORMAL or c == LOSS_SHEAR or c == LOSS_FRICTION or c == LOSS_ROTOR:
+            if out[c] < 0.0:
+                out[c] = 0.0
+                grads[0, c] = grads[1, c] = grads[2, c] = 0.0
 
 
 # ----------------------------------------------------------------------------------------------------------
