@@ -4,7 +4,7 @@ Mock Shinsei with its measured mode split (Δf = 178 Hz) and mode rotation, 0.12
 odd harmonics 1, 3, 5, 50 points per wavelength, 250 steps per period (the thesis's discretisation, 5.1.3).
 Prints the time per point cold (continuation from the ideal solution) and warm (from a neighbouring torque,
 reusing its Jacobian), per residual and per residual-plus-Jacobian evaluation, as medians on one core, and
-ends with one JSON line. Target (issue 5): <= 50 ms warm. The thesis took ~30 minutes per point.
+ends with one JSON line. Target: <= 50 ms warm. The thesis took ~30 minutes per point.
 """
 
 import json

@@ -1,4 +1,4 @@
-"""Error of the operating-point map against the full model on a held-out grid (issue 6, requirement 1).
+"""Error of the operating-point map against the full model on a held-out grid.
 
 The comparison (held-out points, error measures, rated values) is :mod:`twm_model.reports.opmap_check`; this
 script prints it, apart for the pure traveling wave (the motor's normal operation: ρ ≈ 0.002 at 90°) and

@@ -4,7 +4,7 @@ Prints the time per steady-state point cold (from the uncoupled response) and wa
 operating point), per residual-plus-Jacobian evaluation, and per 40-point speed-torque curve, as medians
 of many repetitions on one core, and ends with one JSON line of the figures. The curve is the arclength
 continuation of steady_state.curves from its no-load state to its end.
-Target (issue 4): <= 20 ms cold, <= 2 ms warm. The thesis took 30 s per point (1 GHz PC, MATLAB).
+Target: <= 20 ms cold, <= 2 ms warm. The thesis took 30 s per point (1 GHz PC, MATLAB).
 """
 
 import json

@@ -18,7 +18,7 @@ TINY = opmap.MapSpec(frequency_points=3, temperature_points=3, amplitude_points=
 
 
 def test_map_matches_the_full_model_on_held_out_points():
-    """Issue 6, requirement 1 (bench/opmap_error.py reports more points and the torque error at fixed speed):
+    """The map against the full model (bench/opmap_error.py reports more points and the torque error at fixed speed):
     the pure traveling wave, midway between nodes in f, x(T) and ln A; the no-load speed within 2 % and the
     torque-speed curve within 2.5 % of rated (the calibrated USR60's torque-speed curve is steeper than the
     earlier plant's: 2.1 % at the worst of these six points)."""

@@ -1,4 +1,4 @@
-"""Reproducible estimation of the cross-section dimensions the thesis gives only as figures (issue 3).
+"""Reproducible estimation of the cross-section dimensions the thesis gives only as figures.
 
 ``python -m twm_model.reports.fit_geometry``          prints, per preset, every constraint and the value the
                                                       packaged YAML achieves (Table 5.4 f_R-R, Table 3.4 C and
