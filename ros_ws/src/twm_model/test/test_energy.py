@@ -1,5 +1,6 @@
 """Energy bookkeeping on random operating points (hypothesis): every loss of the breakdown (5.40) is >= 0
-and the six-way breakdown plus the output power closes on the input power within 0.5 % (5.39)."""
+and the six-way breakdown plus the output power (and the numerical damping γ_ω Ω² of 2.40) closes on the
+input power within 0.5 % (5.39)."""
 
 from functools import lru_cache
 
@@ -29,8 +30,10 @@ def _check(op):
         assert getattr(losses, name) >= 0.0, (name, losses)
     assert losses.piezoelectric == 0.0  # the measured damping's coupling is real
     six = sum(getattr(losses, n) for n in SIX)
-    assert abs(op.input_power - op.output_power - six) <= 5e-3 * op.input_power, (op.input_power, op.output_power,
-                                                                                  losses)
+    # γ_ω Ω² (2.40), the convergence aid's "bearing", takes up to ~0.2 % of P_in and is no loss of the six
+    assert losses.numerical <= 2e-3 * op.input_power
+    assert abs(op.input_power - op.output_power - losses.numerical - six) <= 5e-3 * op.input_power, (
+        op.input_power, op.output_power, losses)
 
 
 @settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
