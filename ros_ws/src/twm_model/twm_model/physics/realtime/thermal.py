@@ -21,7 +21,6 @@ Temperatures are in kelvin. The network is integrated exactly for piecewise-cons
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import expm
 
 STATOR, ROTOR, HOUSING = range(3)
 
@@ -153,15 +152,18 @@ class ThermalNetwork:
         return g, to_ambient, to_air
 
     def _propagator(self, dt):
+        """Φ = e^{A dt} and ∫0^dt e^{A s} ds C⁻¹ of A = -C⁻¹G, exactly, from the eigenpairs of the symmetric
+        C^-½ G C^-½ (G symmetric, C diagonal: A is similar to it; every rate λ > 0, every node reaches ambient)."""
         key = (self._forced, dt)
         if key not in self._cache:
             p = self.params
             g, to_ambient, to_air = self._system()
             cap = np.array([p.c_stator, p.c_rotor, p.c_housing])
-            a = -g / cap[:, None]
-            phi = expm(a * dt)
-            # ∫0^dt e^{A s} ds = A⁻¹(Φ - I) (A is invertible: every node reaches ambient)
-            integral = np.linalg.solve(a, phi - np.eye(3))
+            s = 1.0 / np.sqrt(cap)
+            rates, v = np.linalg.eigh(g * s[:, None] * s[None, :])
+            left, right = s[:, None] * v, v.T / s[None, :]  # C^-½ V and Vᵀ C^½
+            phi = (left * np.exp(-rates * dt)) @ right
+            integral = (left * (-np.expm1(-rates * dt) / rates)) @ right
             self._cache[key] = (phi, integral / cap[None, :], to_ambient, to_air)
         return self._cache[key]
 
