@@ -551,7 +551,7 @@ def add_arguments(parser):
     parser.add_argument("--track", action="append", choices=TRACKS, help="only these tracks (repeatable)")
     parser.add_argument("--motor", action="append", choices=["usr60", *IN_HOUSE],
                         help="only these motors (repeatable)")
-    parser.add_argument("--no-band", action="store_true", help="skip the f ± 1 % predictions (calibrated track)")
+    parser.add_argument("--no-band", action="store_true", help="skip the f ± 1 %% predictions (calibrated track)")
     parser.add_argument("--no-sensitivity", action="store_true", help="skip the sensitivity table")
 
 
