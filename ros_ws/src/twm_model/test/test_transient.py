@@ -27,11 +27,11 @@ def _drive(m, voltage=150.0, offset=400.0):
     return Drive.symmetric(voltage, m.constants["lowest_stable_hz"] + offset)
 
 
-def _force_and_torque(sim, x, temperature):
+def _force_and_torque(sim, x, temperature, passive=False):
     """(F_c, F_s) as a real 4-vector and the interface torque τ at x = (Re Z_c, Im Z_c, Re Z_s, Im Z_s, Ω)."""
     zc, zs, speed = x[0] + 1j * x[1], x[2] + 1j * x[3], x[4]
     k_plus, k_minus, torque, _ = transient._contact(sim._maps, sim.frequency, temperature, zc, zs, speed, sim._crest,
-                                                    sim._a_min, sim._fric, np.zeros(transient.N_OUT),
+                                                    sim._a_min, sim._fric, passive, np.zeros(transient.N_OUT),
                                                     np.empty((0, 0)), transient._WAVE_CHANNELS, opmap.NO_CACHE)
     fp, fm = k_plus * 0.5 * (zc + 1j * zs), k_minus * 0.5 * (zc - 1j * zs)  # F± = k± a±
     fc, fs = fp + fm, -1j * (fp - fm)  # Z_c = a+ + a-, Z_s = -i a+ + i a-
@@ -54,11 +54,11 @@ def test_step_phi1_matches_scipy(norm):
         np.testing.assert_allclose(out, ref, rtol=0, atol=1e-11 * np.abs(ref).max())
 
 
-def test_reusing_the_step_jacobian_changes_the_motion_by_less_than_a_millionth(usr60):
+def test_reusing_the_step_jacobian_changes_the_motion_by_a_few_millionths(usr60):
     """Keeping J and expanding the contact about where it was taken while the state stays within
     JACOBIAN_REUSE (an error of order JACOBIAN_REUSE²), against a new J and a map lookup every step: start-up,
-    a load step, a frequency step, off and on again, at 1, 10 and 100 ms per call. (Measured: 5e-8 of the
-    scale; a reuse of 1e-2 gives 1.8e-6, of 1e-1 1.4e-3, and fails.)"""
+    a load step, a frequency step, off and on again, at 1, 10 and 100 ms per call. (Measured: 2.5e-6 of the
+    scale, in the start-up, where the two take different steps under the energy control.)"""
     runs = []
     for reuse in (0.0, transient.JACOBIAN_REUSE):
         sim = _simulator(usr60)
@@ -78,7 +78,7 @@ def test_reusing_the_step_jacobian_changes_the_motion_by_less_than_a_millionth(u
     fresh, reused = runs
     scale = np.abs(fresh).max(axis=0)
     assert scale[0] > 10.0  # it runs [rad/s]
-    assert np.all(np.abs(reused - fresh) <= 1e-6 * scale)
+    assert np.all(np.abs(reused - fresh) <= 5e-6 * scale)
 
 
 def test_cached_lookups_equal_fresh_ones(usr60):
@@ -98,29 +98,31 @@ def test_cached_lookups_equal_fresh_ones(usr60):
             np.testing.assert_allclose(results[1], results[0], rtol=1e-12, atol=1e-12 * np.abs(results[0]).max())
 
 
-@pytest.mark.parametrize("rho", [0.0, 0.37])
-def test_contact_jacobian_matches_finite_differences(usr60, rho):
+@pytest.mark.parametrize("rho, size, passive", [(0.0, 0.53, False), (0.37, 0.53, False), (0.2, 2.7, False),
+                                               (0.2, 0.53, True)])
+def test_contact_jacobian_matches_finite_differences(usr60, rho, size, passive):
     """The (F, τ) Jacobian w.r.t. (Z, Ω) the integrator linearises with, against central differences (at a
-    point off every grid node of the map's piecewise-linear axes)."""
+    point off every grid node of the map's piecewise-linear axes): inside the map, above it (``size`` > 1:
+    the crest-contact extrapolation) and without a drive (``passive``: the pumped backward wave's clamp)."""
     sim = _simulator(usr60)
     sim.set_drive(_drive(usr60))
     temperature = 308.0
-    a = 0.53 * usr60.amplitude[-1] * np.exp(0.4j)
+    a = size * usr60.amplitude[-1] * np.exp(0.4j)
     plus, minus = a, rho * a * np.exp(1.1j)  # forward-dominant wave with a standing part
     crest = 2 * np.pi * sim.frequency * sim._crest * abs(a)
     x0 = np.array([(plus + minus).real, (plus + minus).imag, (-1j * (plus - minus)).real,
                    (-1j * (plus - minus)).imag, -0.73 * crest])  # motoring: the forward wave turns it to -θ
     jac = np.empty((5, 5))
     transient._contact(sim._maps, sim.frequency, temperature, x0[0] + 1j * x0[1], x0[2] + 1j * x0[3], x0[4],
-                       sim._crest, sim._a_min, sim._fric, np.zeros(transient.N_OUT), jac, transient._WAVE_CHANNELS,
-                       sim._cache)
+                       sim._crest, sim._a_min, sim._fric, passive, np.zeros(transient.N_OUT), jac,
+                       transient._WAVE_CHANNELS, sim._cache)
     steps = np.array([1e-6 * abs(a)] * 4 + [1e-6 * crest])
     fd = np.empty((5, 5))
     for j in range(5):
         dx = np.zeros(5)
         dx[j] = steps[j]
-        fd[:, j] = (_force_and_torque(sim, x0 + dx, temperature)
-                    - _force_and_torque(sim, x0 - dx, temperature)) / (2 * steps[j])
+        fd[:, j] = (_force_and_torque(sim, x0 + dx, temperature, passive)
+                    - _force_and_torque(sim, x0 - dx, temperature, passive)) / (2 * steps[j])
     scale = np.abs(fd).max(axis=1, keepdims=True)  # per row: the force rows and the torque row
     assert np.all(np.abs(jac - fd) <= 1e-4 * scale)
 
@@ -139,14 +141,15 @@ def _start_up(m, dt, duration=0.03, load=0.2):
 
 def test_start_up_converges_with_the_step_size(usr60):
     """Start-up from rest (the wave builds up and rings at the detuning for a few ms) at several steps, against
-    a 7.8 µs reference: the error shrinks with the step (below 0.5 % of the speed at 62.5 µs), and at the
-    node's default 1 ms step the ringing is within 10 % and the settled speed within 0.01 %."""
+    a 7.8 µs reference: within 0.1 % of the speed at 62.5 and 31.25 µs (there the energy control, not the step,
+    sets the error: measured 5.6e-4 and 3.4e-4), and at the node's default 1 ms step the ringing is within
+    10 % and the settled speed within 0.01 %."""
     ref, _ = _start_up(usr60, 7.8125e-6)
     scale = abs(ref[-1])
     assert scale > 1.0  # it runs [rad/s]
     err = {dt: np.abs(_start_up(usr60, dt)[0] - ref) / scale for dt in (31.25e-6, 62.5e-6, 1e-3)}
-    assert err[62.5e-6].max() < 5e-3
-    assert err[31.25e-6].max() < 0.6 * err[62.5e-6].max()
+    assert err[62.5e-6].max() < 1e-3
+    assert err[31.25e-6].max() < 1e-3
     assert err[1e-3].max() < 0.1
     assert err[1e-3][20:].max() < 1e-4  # settled after 20 ms
 
@@ -246,3 +249,67 @@ def test_switched_off_under_contact_the_shaft_stops_within_milliseconds_without_
     assert min(speeds) >= -1e-5 * running
     assert speeds[-1] == 0.0 and np.abs(sim.stator_modal).max() == 0.0  # stopped and quiet within 10 ms
     assert sim.snapshot().held
+
+
+def test_switched_off_while_back_driven_the_rotor_holds_below_the_friction_torque(usr60):
+    """A load below the friction torque that back-drives the running motor (the contact feeds its backward
+    wave: the contact instability near stall) and then the drive switching off: without a drive the contact
+    only takes energy from the waves, so the wave dies, the shaft stops and static friction holds it
+    (thesis 1.1.1: "even higher holding torque is maintained when unpowered"). The model used to keep the
+    backward wave growing beyond the map, the rotor accelerating to -41,000 rad/s and the stator at 32,000 degC."""
+    fric = usr60.constants["friction_torque"]
+    sim = _simulator(usr60)
+    sim.set_drive(_drive(usr60, offset=1000.0))
+    sim.step(2000)
+    running = sim.snapshot().speed
+    sim.set_load(transient.Load(constant=0.43 * fric))
+    sim.step(30)  # back-driven: the backward wave takes over
+    assert sim.snapshot().speed < 0.0
+    sim.set_drive(None)
+    speeds = []
+    for _ in range(50):
+        sim.step(10)
+        speeds.append(sim.snapshot().speed)
+    assert max(abs(v) for v in speeds) < 10.0 * abs(running)
+    assert speeds[-1] == 0.0 and sim.snapshot().held
+    assert np.abs(sim.stator_modal).max() == 0.0
+    assert sim.snapshot().stator_temperature < sim.thermal.ambient + 1.0
+
+
+def test_switched_off_under_load_the_shaft_is_held_without_creeping(usr60):
+    """Running, then loaded below the friction torque and switched off at once: the wave decays, the shaft
+    stops and static friction holds it exactly (it used to creep on the friction smoothed over 1 mrad/s of
+    the decaying wave, never held)."""
+    fric = usr60.constants["friction_torque"]
+    sim = _simulator(usr60)
+    sim.set_drive(_drive(usr60, offset=1000.0))
+    sim.step(2000)
+    assert 0.3 < 0.5 * fric
+    sim.set_load(transient.Load(constant=0.3))  # one where the old smoothing left the shaft creeping
+    sim.set_drive(None)
+    for _ in range(20):  # publish periods, as the node steps
+        sim.step(10)
+    assert sim.snapshot().speed == 0.0 and sim.snapshot().held
+    angle = sim.snapshot().position
+    for _ in range(100):
+        sim.step(10)
+    assert sim.snapshot().position == angle
+
+
+def test_the_default_step_follows_the_ode_through_a_limit_cycle(usr60):
+    """At 150 V, 41.3 kHz and no load the bare rotor's operating point is unstable (a Hopf bifurcation of the
+    contact, documented in the README): the 1 ms default step and a 0.1 ms step show the same limit cycle
+    (mean speed and swing within a few %), where the step's error used to damp or excite it at random."""
+    swings = {}
+    for dt in (1e-3, 1e-4):
+        sim = _simulator(usr60, dt=dt)
+        sim.set_drive(Drive.symmetric(150.0, 41300.0))
+        speeds = []
+        for k in range(200):
+            sim.step(int(round(0.01 / dt)))
+            speeds.append(sim.snapshot().speed)
+        late = np.array(speeds[100:])
+        swings[dt] = (late.mean(), (late.max() - late.min()) / late.mean())
+    (m1, s1), (m2, s2) = swings[1e-3], swings[1e-4]
+    assert s2 > 0.3  # the limit cycle (a stable operating point settles within 0.5 %)
+    assert abs(m1 - m2) < 0.03 * m2 and abs(s1 - s2) < 0.1 * s2

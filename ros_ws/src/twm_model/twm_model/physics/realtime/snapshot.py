@@ -27,7 +27,7 @@ class Terminals:
     current_amplitude_a, current_phase_a, current_amplitude_b, current_phase_b : float
         Phase currents (2.74) [A peak] and their phases [rad].
     input_power : float
-        Real electrical input power (5.18) [W].
+        Real electrical input power (5.18) [W], its mean over the last step (a publish period).
     """
 
     sensor_available: bool
@@ -45,11 +45,12 @@ class MotorSnapshot:
     """The motor at time ``t`` [s], SI units, temperatures in K.
 
     Shaft: ``speed`` [rad/s], ``position`` [rad], ``load_torque`` (opposing positive speed) and
-    ``interface_torque`` (the contact's, 2.41; the joint's effort) [N m]. Powers [W]: ``input_power`` (5.18),
-    ``output_power`` = load torque × speed, ``efficiency`` (2.67; 0 unless both are positive), ``losses``
-    (5.40). Waves: ``stator_amplitude``, ``rotor_amplitude`` [m] (out of plane at the mean contact radius, both
-    travelling components), ``standing_wave_ratio`` |a₋|/|a₊| (or its inverse: the minor over the major wave),
-    the modal pairs (Z_c, Z_s) ``stator_modal``, ``rotor_modal`` [m kg^½], ``rotor_height`` [m] (2.39),
+    ``interface_torque`` (the contact's, 2.41; the joint's effort) [N m]. Powers [W], means over the last
+    step (a publish period; what a power meter shows): ``input_power`` (5.18), ``output_power`` = load torque
+    × speed, ``efficiency`` (2.67; 0 unless both are positive), ``losses`` (5.40). Waves:
+    ``stator_amplitude``, ``rotor_amplitude`` [m] (out of plane at the mean contact radius, both travelling
+    components), ``standing_wave_ratio`` |a₋|/|a₊| (or its inverse: the minor over the major wave), the
+    modal pairs (Z_c, Z_s) ``stator_modal``, ``rotor_modal`` [m kg^½], ``rotor_height`` [m] (2.39),
     ``contact_fraction`` and ``stick_fraction`` of the contact annulus. Frequencies [Hz]: ``drive_frequency``,
     ``stator_resonance`` and ``rotor_resonance`` (updated eigenvalues at the present temperatures, mean of the
     pair). ``held``: unpowered, static friction holds the shaft (Karnopp). ``status``: one of

@@ -18,10 +18,21 @@ State and equations (SI, kelvin):
   right-hand side (φ₁ of the 6x6 step matrix), exact for the linear part and stable for the stiff coupling
   at any step. While the state stays within :data:`JACOBIAN_REUSE` of where J was taken (near a steady
   state) the step keeps φ₁ and takes the map's contact force and torque from their first-order expansion
-  about that point (an error of order JACOBIAN_REUSE², ~5e-8 of the motion); see :func:`_advance`.
+  about that point (an error of order JACOBIAN_REUSE²). A step is halved until its change of the stored
+  mechanical energy matches the trapezoid of its power flows (:data:`ENERGY_TOLERANCE`), so that the 1 ms
+  default step follows the ODE, a fixed point's stability included; see :func:`_advance`.
+* Energy: every step's power flows (electrical input, stator-side losses, the contact's dissipation, what
+  the load takes) are integrated into :class:`Energy`; the contact dissipates what the stator wave and the
+  rotor deliver to it (the first law; the map's loss channels only split it), and that heat goes into the
+  thermal network. :class:`StoredEnergy` closes the balance.
+* Above the map's amplitude range the rotor touches the crests only: the contact's forces stay at their
+  values at the edge and its powers grow with the sliding velocities (:func:`_contact`).
 * Unpowered (no wave), the rotor is held by static friction up to μ f_preload r (times the faces) — a
-  defining feature of these motors — and slides with that torque beyond it (Karnopp stick-slip).
-* Temperatures: the three-node network of :mod:`.thermal`, heated by the loss breakdown integrated over
+  defining feature of these motors, "even higher holding torque is maintained when unpowered" (thesis 1.1.1) —
+  and slides with that torque beyond it (Karnopp stick-slip, exact backward Euler: :func:`_coulomb`).
+  Without a drive the contact may only take energy from a decaying wave: friction-excited vibration of a
+  switched-off stator (a back-driven motor feeding its own wave) is outside the model.
+* Temperatures: the three-node network of :mod:`.thermal`, heated by the dissipated energy integrated over
   :data:`THERMAL_PERIOD`; the stator temperature sets Λ_s, Θ̃ and C_p (through the map's linear tables:
   resonance falls with temperature), the rotor temperature the polymer and rotor response (through the map's
   temperature axis).
@@ -51,6 +62,9 @@ N_STATE = 7
  O_FRICTION, O_ROTOR_LOSS, O_CONTACT, O_STICK, O_CONVERGED, O_DOMINANT, O_RHO, O_SRATIO, O_AMP, O_CLAMPED,
  O_LOAD) = range(23)
 N_OUT = 23
+# energy ledger of the kernel (accumulated [J]; :func:`_powers` gives the powers)
+P_L_ELEC, P_L_STATOR, P_L_CONTACT, P_L_LOAD = range(4)
+N_LEDGER = 4
 
 #: Below this fraction of the map's largest amplitude there is no wave: the rotor is held or slides by
 #: plain friction.
@@ -58,6 +72,9 @@ NO_WAVE = 1e-4
 #: Largest relative change of the stator wave over one envelope step, and the deepest step halving.
 MAX_CHANGE = 0.2
 MAX_SPLIT = 256
+#: Largest difference between a step's change of the stored mechanical energy and the trapezoid of its power
+#: flows, relative to their magnitude, before the step is halved.
+ENERGY_TOLERANCE = 1e-3
 #: While the state stays this close (relative) to where the Jacobian was taken, the step keeps it and expands
 #: the contact about that point instead of a map lookup (:func:`_advance`).
 JACOBIAN_REUSE = 1e-3
@@ -88,6 +105,47 @@ class Load:
                 raise ValueError(f"load {name} must be finite")
         if self.viscous < 0 or self.stiffness < 0 or self.inertia < 0:
             raise ValueError("load viscous, stiffness and inertia must be >= 0")
+
+
+@dataclass
+class Energy:
+    """Energies [J] the motor has exchanged since it was built (:attr:`MotorSimulator.energy`).
+
+    ``electrical``: drawn at the terminals (5.18); ``load``: delivered to the load's constant, viscous and
+    external torque (its spring's is stored); ``dissipated``: heat generated, the stator-side losses (5.21-5.24)
+    and ``contact``, what the contact takes from the stator wave and the rotor (>= 0: it is passive);
+    ``environment``: heat given off to ambient and cooling air; ``external``: stored energy changed from outside
+    (:meth:`MotorSimulator.set_load`, :meth:`MotorSimulator.reset`). With :class:`StoredEnergy` S,
+    electrical = load + dissipated + ΔS_mechanical and dissipated = environment + ΔS_thermal, up to the
+    integration error (less ``external``).
+    """
+
+    electrical: float = 0.0
+    load: float = 0.0
+    dissipated: float = 0.0
+    contact: float = 0.0
+    environment: float = 0.0
+    external: float = 0.0
+
+
+@dataclass(frozen=True)
+class StoredEnergy:
+    """Energy stored in the motor [J]: ``kinetic`` ½ J Ω² (rotor and load inertia), ``spring`` ½ k (θ - θ₀)² of
+    the load, ``wave`` ½ ω² |Z|² of the stator envelope (the form its equation conserves), ``thermal``
+    Σ C_i T_i of the thermal network [J, from 0 K] with the heat not yet handed to it."""
+
+    kinetic: float
+    spring: float
+    wave: float
+    thermal: float
+
+    @property
+    def mechanical(self):
+        return self.kinetic + self.spring + self.wave
+
+    @property
+    def total(self):
+        return self.mechanical + self.thermal
 
 
 @jit
@@ -303,12 +361,13 @@ _T5, _TI5 = _basis()
 
 
 @jit
-def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, jac, channels, cache):
+def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, passive, out, jac, channels, cache):
     """Map lookup for the present wave and speed.
 
     Fills ``out`` and, when ``jac`` has shape (5, 5), the real Jacobian of the stator's modal contact force
     F = (F_c, F_s) and the interface torque τ (rows) with respect to Z = (Z_c, Z_s) and Ω (columns).
-    Returns (k₊, k₋, τ, dτ/dΩ) in the user frame, with F± = k± a± and a± = (Z_c ± iZ_s)/2. ``cache``: see
+    Returns (k₊, k₋, τ, dτ/dΩ) in the user frame, with F± = k± a± and a± = (Z_c ± iZ_s)/2. ``passive`` (no
+    drive): the contact only takes energy from each wave, Im k± <= 0 (module docstring). ``cache``: see
     :func:`opmap.lookup_kernel`.
     """
     n_out = opmap.N_OUT
@@ -334,27 +393,46 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
     k_minor = res[opmap.K_MINUS_RE] + 1j * res[opmap.K_MINUS_IM]
     clamped = 0.0
     x_r = opmap.x_of_temperature(t_table, x_table, temp_r)
-    if major > np.exp(f_u[f_u.size - 1]) or freq < f_f[0] or freq > f_f[f_f.size - 1] or x_r < f_x[0] \
-            or x_r > f_x[f_x.size - 1]:
+    a_top = np.exp(f_u[f_u.size - 1])
+    # above the map the rotor touches the crests only: forces stay at their edge values (the contact force
+    # on the stator saturates, F = k a with k ∝ 1/|a|), the sliding velocities grow with the wave, and so
+    # does every power of the contact (similarity at fixed speed ratio: energy-consistent with the edge)
+    beyond = major / a_top if major > a_top else 1.0
+    if beyond > 1.0 or freq < f_f[0] or freq > f_f[f_f.size - 1] or x_r < f_x[0] or x_r > f_x[f_x.size - 1]:
         clamped = 1.0
+    k_major /= beyond
+    k_minor /= beyond
+    # power the contact feeds into a wave: ω Im(k) |a|² (F = k a)
+    pump_major = passive and k_major.imag > 0.0
+    pump_minor = passive and k_minor.imag > 0.0
+    if pump_major:
+        k_major = k_major.real + 0j
+    if pump_minor:
+        k_minor = k_minor.real + 0j
     weight = 1.0
     if major < a_min:  # below the map: blend toward plain sliding friction
         weight = major / a_min
         smooth = 1e-3
         torque = weight * torque - (1.0 - weight) * fric * np.tanh(speed / smooth)
         d_torque = weight * d_torque - (1.0 - weight) * fric / smooth / np.cosh(speed / smooth) ** 2
-    if channels.size == 1:  # torque only (speed iterations)
-        return 0j, 0j, torque, d_torque
     if jac.shape[0] == 5:
         # map grads for (k_M, k_m, τ), the Jacobian in the wave basis, then in Z = T a
         kg = np.zeros((3, 5))
         if major >= a_min:  # below the map the coefficients are frozen at its edge
             for r in range(3):
-                kg[r, 0] = grads[r, opmap.K_PLUS_RE]
-                kg[r, 1] = grads[r, opmap.K_PLUS_IM]
-                kg[r, 2] = grads[r, opmap.K_MINUS_RE]
-                kg[r, 3] = grads[r, opmap.K_MINUS_IM]
+                kg[r, 0] = grads[r, opmap.K_PLUS_RE] / beyond
+                kg[r, 1] = grads[r, opmap.K_PLUS_IM] / beyond
+                kg[r, 2] = grads[r, opmap.K_MINUS_RE] / beyond
+                kg[r, 3] = grads[r, opmap.K_MINUS_IM] / beyond
                 kg[r, 4] = grads[r, opmap.TORQUE]
+            if beyond > 1.0:  # d/du of k ∝ 1/|a| (the map's own d/du is zero beyond its edge)
+                kg[0, 0], kg[0, 1] = -k_major.real, -k_major.imag
+                kg[0, 2], kg[0, 3] = -k_minor.real, -k_minor.imag
+            for r in range(3):
+                if pump_major:
+                    kg[r, 1] = 0.0
+                if pump_minor:
+                    kg[r, 3] = 0.0
         a_m = plus if forward else minus
         a_n = minus if forward else plus
         jw = np.empty((5, 5))
@@ -380,15 +458,15 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
     out[O_K_IM] = k_major.imag
     out[O_KM_RE] = k_minor.real
     out[O_KM_IM] = k_minor.imag
-    out[O_RP_RE] = res[opmap.R_PLUS_RE]
-    out[O_RP_IM] = res[opmap.R_PLUS_IM]
-    out[O_RM_RE] = res[opmap.R_MINUS_RE]
-    out[O_RM_IM] = res[opmap.R_MINUS_IM]
+    out[O_RP_RE] = res[opmap.R_PLUS_RE] / beyond
+    out[O_RP_IM] = res[opmap.R_PLUS_IM] / beyond
+    out[O_RM_RE] = res[opmap.R_MINUS_RE] / beyond
+    out[O_RM_IM] = res[opmap.R_MINUS_IM] / beyond
     out[O_HEIGHT] = res[opmap.HEIGHT]
-    w2 = weight * weight
+    w2 = weight * weight * beyond
     out[O_NORMAL] = w2 * res[opmap.LOSS_NORMAL]
     out[O_SHEAR] = w2 * res[opmap.LOSS_SHEAR]
-    out[O_FRICTION] = weight * res[opmap.LOSS_FRICTION] + (1.0 - weight) * fric * abs(speed)
+    out[O_FRICTION] = beyond * weight * res[opmap.LOSS_FRICTION] + (1.0 - weight) * fric * abs(speed)
     out[O_ROTOR_LOSS] = w2 * res[opmap.LOSS_ROTOR]
     out[O_CONTACT] = res[opmap.CONTACT]
     out[O_STICK] = res[opmap.STICK]
@@ -420,21 +498,43 @@ def _times_c(c, jf, detune, jg, js):
                 js[r], js[i] = y_re, y_im
 
 
-_TORQUE_ONLY = np.array([opmap.TORQUE])
 #: Channels the envelope step needs; the rest are looked up once per :meth:`MotorSimulator.step` call.
 _WAVE_CHANNELS = np.array([opmap.K_PLUS_RE, opmap.K_PLUS_IM, opmap.K_MINUS_RE, opmap.K_MINUS_IM, opmap.TORQUE])
 
 
 @jit
-def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, freq, enabled, temp_s, temp_r,
-             crest_factor, a_min, fric, inertia, load, reuse, out, cache):
+def _powers(zc, zs, f_c, f_s, q, lam, theta, cp, v_a, v_b, omega, torque, speed, load, powers):
+    """Power flows [W] of the state into ``powers``: P_L_ELEC the electrical input P_em + P_diel (5.18, 5.21),
+    P_L_STATOR the stator-side losses (dielectric, piezoelectric, stator damping: 5.21-5.24), P_L_CONTACT what
+    the contact takes from the stator wave, -½ Re((iωZ)ᴴ F), and from the rotor, -τ Ω (its dissipation), and
+    P_L_LOAD the power into the load's constant, viscous and external parts (the spring's is stored).
+    """
+    iw = 1j * omega
+    p_em = 0.5 * (np.conj(v_a) * iw * (zc * theta[0, 0] + zs * theta[1, 0])
+                  + np.conj(v_b) * iw * (zc * theta[0, 1] + zs * theta[1, 1])).real
+    p_diel = 0.5 * (np.conj(v_a) * iw * cp[0] * v_a + np.conj(v_b) * iw * cp[1] * v_b).real
+    rate_c, rate_s = np.conj(iw * zc), np.conj(iw * zs)
+    drive_work = 0.5 * (rate_c * q[0] + rate_s * q[1]).real
+    damping = 0.5 * (rate_c * lam[0] * zc + rate_s * lam[1] * zs).real
+    powers[P_L_ELEC] = p_em + p_diel
+    powers[P_L_STATOR] = p_em - drive_work + p_diel + damping
+    powers[P_L_CONTACT] = -0.5 * (rate_c * f_c + rate_s * f_s).real - torque * speed
+    powers[P_L_LOAD] = (load[0] + load[1] * speed + load[4]) * speed
+
+
+@jit
+def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, cp_tab, v_a, v_b, freq, enabled, temp_s, temp_r,
+             crest_factor, a_min, fric, inertia, load, reuse, out, cache, ledger):
     """Integrate ``n_steps`` steps of ``dt`` [s] with constant drive and temperatures (see module docstring).
 
     With a wave, envelope, speed and angle y = (Z, Ω, θ) take exponential Rosenbrock-Euler steps together,
     y' = y + h φ₁(h J) G(y), with the Jacobian J of the right-hand side G (exact for the linear part, stable
-    for the stiff contact coupling and the sub-millisecond mechanical time constant J/|dτ/dΩ|), halving h
-    while the wave or the speed ratio would change by more than MAX_CHANGE in one step. Without one, the
-    envelope decays alone and the shaft is held or slides by plain friction (:func:`_implicit_speed`).
+    for the stiff contact coupling and the sub-millisecond mechanical time constant J/|dτ/dΩ|). h is halved
+    while the wave or the speed ratio would change by more than MAX_CHANGE in one step, or while the step's
+    change of the stored mechanical energy (wave, rotor, spring) differs from the trapezoid of its power flows
+    (:func:`_powers` at both ends, the end from a map lookup there) by more than ENERGY_TOLERANCE of them.
+    Without a wave, the envelope decays alone and the shaft is held or slides by Coulomb friction
+    (:func:`_coulomb`).
 
     J is kept while h and the wave/no-wave case stay the same, a wave is inside the map and the state stays
     within ``reuse`` (relative) of where J was taken: |ΔZ| <= reuse |Z|, |ΔΩ| <= reuse Ω_c with
@@ -442,35 +542,43 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     force F and torque τ in G are their first-order expansion about that point, F_ref + J_F ΔZ..., which J
     already holds: no map lookup, and an error of order reuse² relative (a fixed point moves by as much).
 
-    load = (constant, viscous, stiffness, spring_zero, external); out receives the last step's map outputs;
-    cache: an :func:`opmap.new_cache` of the maps (f and T are fixed over the call).
+    load = (constant, viscous, stiffness, spring_zero, external); cp_tab: the arrays' capacitances [F]; out
+    receives the last step's map outputs; cache: an :func:`opmap.new_cache` of the maps (f and T are fixed
+    over the call). ``ledger`` (N_LEDGER) accumulates the energies [J] of :func:`_powers` over the call
+    (trapezoidal in time; without a wave the friction's from the shaft's energy balance of each step).
     """
     omega = 2.0 * np.pi * freq
     amp_v = max(abs(v_a), abs(v_b))
     lam = _bilinear(lam_tab, g_v, g_ts, amp_v, temp_s)
     theta = _bilinear(theta_tab, g_v, g_ts, amp_v, temp_s)
+    cp = _bilinear(cp_tab, g_v, g_ts, amp_v, temp_s)
     q = np.zeros(2, np.complex128)
     a_top = np.exp(maps[3][maps[3].size - 1])
     if enabled:
         q[0] = theta[0, 0] * v_a + theta[0, 1] * v_b
         q[1] = theta[1, 0] * v_a + theta[1, 1] * v_b
+    else:
+        v_a = v_b = 0j
+    passive = not enabled
     c = -1j / (2.0 * omega)
-    jf = np.empty((5, 5))
+    jf = np.empty((5, 5))  # the contact's Jacobian at the reference state
+    jf_end = np.empty((5, 5))  # at the end of the step being tried
     d_state = np.empty(5)
-    d_contact = np.empty(5)
     jm = np.empty((6, 6))
     phi = np.empty((6, 6))
     work = np.empty((5, 6, 6))
     scale = np.empty(6)
     rhs = np.empty(6)
     dy = np.empty(6)
-    no_jac = np.empty((0, 0))
     detune = np.zeros((4, 4))
     _real(omega * omega - lam[0], detune, 0, 0)
     _real(omega * omega - lam[1], detune, 2, 2)
     jg = np.empty((4, 4))
     js = np.empty(4)
     z_new = np.empty(2, np.complex128)
+    p_start = np.empty(N_LEDGER)
+    p_end = np.empty(N_LEDGER)
+    contact = np.empty(5)  # (Re F_c, Im F_c, Re F_s, Im F_s, τ) of a state
     total = n_steps * dt
     elapsed = 0.0
     h = dt
@@ -479,7 +587,9 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
     ref_speed = 0.0
     ref_wave = False
     ref_fc = ref_fs = 0j
-    ref_torque = 0.0
+    ref_torque = ref_d_torque = 0.0
+    looked_up = False  # jf, ref_* hold a lookup at the present state
+    have_ref = False
     while elapsed < total * (1.0 - 1e-12):
         h = min(h, total - elapsed)
         zc = state[ZC_RE] + 1j * state[ZC_IM]
@@ -490,35 +600,25 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         crest = omega * crest_factor * size
         major = 0.5 * max(abs(zc + 1j * zs), abs(zc - 1j * zs))
         wave = major >= NO_WAVE * a_top
-        d_zc, d_zs, d_speed = zc - ref_zc, zs - ref_zs, speed - ref_speed
         # near where J was taken, not across the no-wave threshold (J changes form) nor in a wave below the
         # map (its torque blends into friction, steep in Ω)
-        fresh = not (h == ref_h and wave == ref_wave and (major >= a_min or not wave)
-                     and np.sqrt(abs(d_zc) ** 2 + abs(d_zs) ** 2) <= reuse * size and abs(d_speed) <= reuse * crest)
-        if fresh:
-            k_plus, k_minus, torque, d_torque = _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min,
-                                                         fric, out, jf, _WAVE_CHANNELS, cache)
-            # F(Z) = K Z with K = [[p, r], [-r, p]] (wave basis → c, s)
-            p = 0.5 * (k_plus + k_minus)
-            r = 0.5j * (k_plus - k_minus)
-            f_c, f_s = p * zc + r * zs, -r * zc + p * zs
-            ref_fc, ref_fs, ref_torque = f_c, f_s, torque
-        else:  # the map's first-order expansion about the reference, from the Jacobian it gave there
-            d_state[0], d_state[1], d_state[2], d_state[3], d_state[4] = (d_zc.real, d_zc.imag, d_zs.real,
-                                                                          d_zs.imag, d_speed)
-            for i in range(5):
-                acc = 0.0
-                for j in range(5):
-                    acc += jf[i, j] * d_state[j]
-                d_contact[i] = acc
-            f_c = ref_fc + (d_contact[0] + 1j * d_contact[1])
-            f_s = ref_fs + (d_contact[2] + 1j * d_contact[3])
-            torque = ref_torque + d_contact[4]
+        near = (have_ref and wave == ref_wave and (major >= a_min or not wave)
+                and np.sqrt(abs(zc - ref_zc) ** 2 + abs(zs - ref_zs) ** 2) <= reuse * size
+                and abs(speed - ref_speed) <= reuse * crest)
+        if not near and not looked_up:
+            _lookup(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, passive, out, jf, cache, contact)
+            ref_zc, ref_zs, ref_speed, ref_wave = zc, zs, speed, wave
+            ref_fc, ref_fs = contact[0] + 1j * contact[1], contact[2] + 1j * contact[3]
+            ref_torque, ref_d_torque = contact[4], jf[4, 4]
+            looked_up = have_ref = True
+        _expand(jf, zc - ref_zc, zs - ref_zs, speed - ref_speed, ref_fc, ref_fs, ref_torque, d_state, contact)
+        f_c, f_s, torque = contact[0] + 1j * contact[1], contact[2] + 1j * contact[3], contact[4]
+        _powers(zc, zs, f_c, f_s, q, lam, theta, cp, v_a, v_b, omega, torque, speed, load, p_start)
         t_load = load[0] + load[1] * speed + load[2] * (angle - load[3]) + load[4]
         # G_Z = c (Q + F(Z) + (ω² - Λ) Z)
         g_c = c * (q[0] + f_c + (omega * omega - lam[0]) * zc)
         g_s_ = c * (q[1] + f_s + (omega * omega - lam[1]) * zs)
-        if fresh:
+        if h != ref_h or looked_up or wave != ref_wave:
             # h J: J_ZZ = R(c) (J_F + diag(R(ω² - λ_c), R(ω² - λ_s))), J_ZΩ = R(c) dF/dΩ; with a wave
             # J dΩ/dt = τ_int(Z, Ω) - τ_load(Ω, θ), dθ/dt = Ω
             _times_c(c, jf, detune, jg, js)
@@ -532,7 +632,7 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
                 for i in range(4):
                     jm[i, 4] = h * js[i]
                     jm[4, i] = h * jf[4, i] / inertia
-                jm[4, 4] = h * (d_torque - load[1]) / inertia
+                jm[4, 4] = h * (ref_d_torque - load[1]) / inertia
                 jm[4, 5] = -h * load[2] / inertia
                 jm[5, 4] = h
             _balance(jm, scale)
@@ -540,7 +640,7 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
             for i in range(6):
                 for j in range(6):
                     phi[i, j] *= scale[i] / scale[j]
-            ref_h, ref_zc, ref_zs, ref_speed, ref_wave = h, zc, zs, speed, wave
+            ref_h = h
         rhs[0], rhs[1], rhs[2], rhs[3] = h * g_c.real, h * g_c.imag, h * g_s_.real, h * g_s_.imag
         rhs[4] = h * (torque - t_load) / inertia if wave else 0.0
         rhs[5] = h * speed if wave else 0.0
@@ -559,78 +659,129 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         if change > MAX_CHANGE * size and splittable:
             h *= 0.5
             continue
-        locked = not wave and (state[LOCKED] > 0.5 or abs(speed) < 1e-9) and abs(t_load) <= fric
-        new_speed, new_angle = 0.0, angle
-        if wave:
-            new_speed, new_angle = speed + dy[4], angle + dy[5]
-        elif not locked:
-            new_speed = _implicit_speed(speed, angle, h, inertia, load, fric, maps, freq, temp_r, z_new[0], z_new[1],
-                                        crest_factor, a_min, out, no_jac, cache)
-            new_angle = angle + 0.5 * h * (speed + new_speed)
-        if abs(new_speed - speed) > MAX_CHANGE * crest and splittable:
-            h *= 0.5
-            continue
         if abs(z_new[0]) + abs(z_new[1]) < 1e-12 * a_top:  # the wave has died out: no denormals
             z_new[0] = z_new[1] = 0.0
+        if wave:
+            new_speed, new_angle = speed + dy[4], angle + dy[5]
+            if abs(new_speed - speed) > MAX_CHANGE * crest and splittable:
+                h *= 0.5
+                continue
+            # the end of the step: a lookup there unless it stays near the reference (then the expansion)
+            end_near = (np.sqrt(abs(z_new[0] - ref_zc) ** 2 + abs(z_new[1] - ref_zs) ** 2) <= reuse * size
+                        and abs(new_speed - ref_speed) <= reuse * crest)
+            if end_near:
+                _expand(jf, z_new[0] - ref_zc, z_new[1] - ref_zs, new_speed - ref_speed, ref_fc, ref_fs, ref_torque,
+                        d_state, contact)
+            else:
+                _lookup(maps, freq, temp_r, z_new[0], z_new[1], new_speed, crest_factor, a_min, fric, passive, out,
+                        jf_end, cache, contact)
+            _powers(z_new[0], z_new[1], contact[0] + 1j * contact[1], contact[2] + 1j * contact[3], q, lam, theta,
+                    cp, v_a, v_b, omega, contact[4], new_speed, load, p_end)
+            # the stored mechanical energy's change against the trapezoid of the power flows into it
+            stored = (0.5 * omega * omega * (abs(z_new[0]) ** 2 + abs(z_new[1]) ** 2 - abs(zc) ** 2 - abs(zs) ** 2)
+                      + 0.5 * inertia * (new_speed * new_speed - speed * speed)
+                      + 0.5 * load[2] * ((new_angle - load[3]) ** 2 - (angle - load[3]) ** 2))
+            flow = 0.0
+            scale_flow = 0.0
+            for p_ in (p_start, p_end):
+                into = p_[P_L_ELEC] - p_[P_L_STATOR] - p_[P_L_CONTACT] - p_[P_L_LOAD]
+                flow += 0.5 * h * into
+                scale_flow += 0.5 * h * (abs(p_[P_L_ELEC]) + abs(p_[P_L_STATOR]) + abs(p_[P_L_CONTACT])
+                                         + abs(p_[P_L_LOAD]))
+            flow -= 0.5 * h * load[2] * ((angle - load[3]) * speed + (new_angle - load[3]) * new_speed)
+            if abs(stored - flow) > ENERGY_TOLERANCE * scale_flow and splittable:
+                h *= 0.5
+                continue
+            for i in range(N_LEDGER):
+                ledger[i] += 0.5 * h * (p_start[i] + p_end[i])
+            if not end_near:  # the end's lookup is the next step's reference
+                for i in range(5):
+                    for j in range(5):
+                        jf[i, j] = jf_end[i, j]
+                ref_zc, ref_zs, ref_speed, ref_wave = z_new[0], z_new[1], new_speed, True
+                ref_fc, ref_fs = contact[0] + 1j * contact[1], contact[2] + 1j * contact[3]
+                ref_torque, ref_d_torque = contact[4], jf[4, 4]
+            looked_up = not end_near
+            state[LOCKED] = 0.0
+            out[O_TORQUE] = contact[4]
+        else:
+            new_speed, new_angle, held, friction = _coulomb(speed, angle, h, inertia, load, fric)
+            # the stator's side at both ends; the friction takes what the shaft loses in the step
+            _powers(z_new[0], z_new[1], 0j, 0j, q, lam, theta, cp, v_a, v_b, omega, 0.0, 0.0, load, p_end)
+            for i in (P_L_ELEC, P_L_STATOR):
+                ledger[i] += 0.5 * h * (p_start[i] + p_end[i])
+            load_work = 0.5 * h * ((load[0] + load[1] * speed + load[4]) * speed
+                                   + (load[0] + load[1] * new_speed + load[4]) * new_speed)
+            spring = 0.5 * load[2] * ((new_angle - load[3]) ** 2 - (angle - load[3]) ** 2)
+            ledger[P_L_LOAD] += load_work
+            ledger[P_L_CONTACT] += 0.5 * inertia * (speed * speed - new_speed * new_speed) - load_work - spring
+            state[LOCKED] = 1.0 if held else 0.0
+            out[O_TORQUE] = friction
+            looked_up = False
         state[ZC_RE], state[ZC_IM] = z_new[0].real, z_new[0].imag
         state[ZS_RE], state[ZS_IM] = z_new[1].real, z_new[1].imag
+        state[SPEED] = new_speed
+        state[ANGLE] = new_angle
+        out[O_LOAD] = load[0] + load[1] * new_speed + load[2] * (new_angle - load[3]) + load[4]
         elapsed += h
-        if locked:
-            # static friction holds the shaft while the load is within its capacity (Karnopp)
-            state[LOCKED] = 1.0
-            state[SPEED] = 0.0
-            out[O_TORQUE] = t_load
-            out[O_LOAD] = t_load
-        else:
-            state[LOCKED] = 0.0
-            state[SPEED] = new_speed
-            state[ANGLE] = new_angle
-            out[O_LOAD] = load[0] + load[1] * new_speed + load[2] * (new_angle - load[3]) + load[4]
         h = min(2.0 * h, dt)
     # every output channel (losses, rotor response, fractions) for the final state
-    torque_out, load_out = out[O_TORQUE], out[O_LOAD]
-    _contact(maps, freq, temp_r, state[ZC_RE] + 1j * state[ZC_IM], state[ZS_RE] + 1j * state[ZS_IM], state[SPEED],
-             crest_factor, a_min, fric, out, no_jac, ALL_CHANNELS, cache)
-    if state[LOCKED] > 0.5:
-        out[O_TORQUE] = torque_out
-    out[O_LOAD] = load_out
+    torque_out = out[O_TORQUE]
+    _lookup(maps, freq, temp_r, state[ZC_RE] + 1j * state[ZC_IM], state[ZS_RE] + 1j * state[ZS_IM], state[SPEED],
+            crest_factor, a_min, fric, passive, out, np.empty((0, 0)), cache, contact, ALL_CHANNELS)
+    out[O_TORQUE] = torque_out
+    out[O_LOAD] = load[0] + load[1] * state[SPEED] + load[2] * (state[ANGLE] - load[3]) + load[4]
 
 
 @jit
-def _implicit_speed(speed, angle, dt, inertia, load, fric, maps, freq, temp_r, zc, zs, crest_factor, a_min, out,
-                    no_jac, cache):
-    """Backward Euler for J dΩ/dt = τ_int(Ω) - τ_load(Ω, θ) without a wave (τ_int: sliding friction, smoothed
-    over 1 mrad/s): the root of the monotone g(x) = J (x - Ω)/dt - τ_int(x) + τ_load(x), by Newton's method
-    safeguarded by bisection.
+def _lookup(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, passive, out, jac, cache, contact,
+            channels=_WAVE_CHANNELS):
+    """:func:`_contact` at (Z, Ω) with the Jacobian into ``jac`` (its (4, 4) entry is dτ/dΩ) and (Re F_c,
+    Im F_c, Re F_s, Im F_s, τ) into ``contact``: F(Z) = K Z, K = [[p, r], [-r, p]] from k± (wave basis → c, s)."""
+    k_plus, k_minus, torque, d_torque = _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric,
+                                                 passive, out, jac, channels, cache)
+    p = 0.5 * (k_plus + k_minus)
+    r = 0.5j * (k_plus - k_minus)
+    f_c, f_s = p * zc + r * zs, -r * zc + p * zs
+    contact[0], contact[1], contact[2], contact[3], contact[4] = f_c.real, f_c.imag, f_s.real, f_s.imag, torque
+    if jac.shape[0] == 5:
+        jac[4, 4] = d_torque
+
+
+@jit
+def _expand(jf, d_zc, d_zs, d_speed, ref_fc, ref_fs, ref_torque, d_state, contact):
+    """The contact's first-order expansion about a reference, F_ref + J_F Δ, into ``contact`` (as
+    :func:`_lookup`'s)."""
+    d_state[0], d_state[1], d_state[2], d_state[3], d_state[4] = d_zc.real, d_zc.imag, d_zs.real, d_zs.imag, d_speed
+    for i in range(5):
+        acc = 0.0
+        for j in range(5):
+            acc += jf[i, j] * d_state[j]
+        contact[i] = acc
+    contact[0] += ref_fc.real
+    contact[1] += ref_fc.imag
+    contact[2] += ref_fs.real
+    contact[3] += ref_fs.imag
+    contact[4] += ref_torque
+
+
+@jit
+def _coulomb(speed, angle, h, inertia, load, fric):
+    """One backward-Euler step of J dΩ/dt = -τ_f - τ_load(Ω, θ) under Coulomb friction |τ_f| <= ``fric`` (set
+    valued at rest: static friction holds the shaft while the load is within it, Karnopp), θ by the trapezoid.
+
+    Returns (Ω, θ, held, τ_int): the speed and angle at the end of the step, whether the shaft is at rest
+    there, and the interface torque then [N m].
     """
-    # τ_load at the end of the step, with θ advanced by the trapezoid: linear in x
-    rest = load[0] + load[2] * (angle + 0.5 * dt * speed - load[3]) + load[4]
-    slope = load[1] + 0.5 * dt * load[2]
-    inv = inertia / dt
-    bound = 1.01 * fric  # the interface torque never exceeds full sliding
-    lo = (inv * speed - bound - rest) / (inv + slope)
-    hi = (inv * speed + bound - rest) / (inv + slope)
-    x = speed
-    for _ in range(60):
-        torque, d_torque = _contact(maps, freq, temp_r, zc, zs, x, crest_factor, a_min, fric, out, no_jac,
-                                    _TORQUE_ONLY, cache)[2:]
-        g = inv * (x - speed) - torque + rest + slope * x
-        if abs(g) <= 1e-9 * bound:
-            break
-        if g > 0.0:
-            hi = x
-        else:
-            lo = x
-        step = g / (inv - d_torque + slope)
-        nxt = x - step
-        if not (lo < nxt < hi):
-            nxt = 0.5 * (lo + hi)
-        if hi - lo <= 1e-12 * (1.0 + abs(x)):
-            break
-        x = nxt
-    if speed != 0.0 and x * speed < 0.0:
-        x = 0.0  # sliding friction stops the shaft; it does not reverse it
-    return x
+    # τ_load at the end of the step is linear in its speed x: rest + slope x
+    rest = load[0] + load[2] * (angle + 0.5 * h * speed - load[3]) + load[4]
+    slope = load[1] + 0.5 * h * load[2]
+    drive = inertia * speed / h - rest  # what friction must balance to stop the shaft within the step
+    if abs(drive) <= fric:
+        return 0.0, angle + 0.5 * h * speed, True, rest
+    friction = fric if drive > 0.0 else -fric
+    x = (drive - friction) / (inertia / h + slope)
+    return x, angle + 0.5 * h * (speed + x), False, -friction
 
 
 class MotorSimulator:
@@ -680,6 +831,9 @@ class MotorSimulator:
         self._electrical = None
         self._phasors = (0j, 0j)
         self._heat, self._heat_time = [0.0, 0.0], 0.0
+        self.energy = Energy()
+        self._ledger = np.zeros(N_LEDGER)
+        self._period = (0.0, (0.0, 0.0, 0.0, 0.0), 0.0)
         self._rotor_inertia = float(c["rotor_inertia"])
         self._maps = opmap_.kernel_arrays()
         self._cache = opmap.new_cache(self._maps[0], self._maps[5])
@@ -707,7 +861,11 @@ class MotorSimulator:
         return self._frequency
 
     def set_load(self, load):
+        """A new :class:`Load` from now on; a changed inertia or spring changes the stored energy (work done
+        from outside: :attr:`Energy.external`)."""
+        before = self.stored_energy()
         self.load = load
+        self.energy.external += self.stored_energy().total - before.total
 
     def set_thermal_boundary(self, ambient=None, forced_air=None, air_temperature=None):
         """Change ambient [K], forced-air cooling or the cooling-air temperature [K] from now on."""
@@ -715,13 +873,15 @@ class MotorSimulator:
         self.thermal.set_boundary(ambient=ambient, forced_air=forced_air, air_temperature=air_temperature)
 
     def reset(self, keep_position=False):
-        """Rotor at rest, no wave, temperatures to ambient."""
+        """Rotor at rest, no wave, temperatures to ambient (the stored energy's change counts as external)."""
+        before = self.stored_energy().total + self._heat[0] + self._heat[1]
         angle = self.state[ANGLE]
         self.state[:] = 0.0
         if keep_position:
             self.state[ANGLE] = angle
         self._heat, self._heat_time = [0.0, 0.0], 0.0
         self.thermal.reset()
+        self.energy.external += self.stored_energy().total - before
         self._settle_outputs()
 
     # ---- stepping -----------------------------------------------------------------------------------
@@ -730,42 +890,90 @@ class MotorSimulator:
         return self._rotor_inertia + self.load.inertia
 
     def step(self, n_steps=1):
-        """Advance ``n_steps`` physics steps with the present drive, load and temperatures; the loss heat
-        goes into the thermal network every :data:`THERMAL_PERIOD`."""
+        """Advance ``n_steps`` physics steps with the present drive, load and temperatures; the heat they
+        dissipate goes into the thermal network every :data:`THERMAL_PERIOD`."""
         temps = self.thermal.temperatures
         ld = self.load
         load = np.array([ld.constant, ld.viscous, ld.stiffness, ld.spring_zero,
                          ld.external if ld.use_external else 0.0])
         v_a, v_b = self._phasors
+        ledger = self._ledger
+        ledger[:] = 0.0
+        spring = self._spring_energy()
         _advance(self.state, int(n_steps), self.dt, self._maps, self._g_v, self._g_ts, self._tables[0],
-                 self._tables[1], v_a, v_b, self._frequency, self.drive is not None,
+                 self._tables[1], self._tables[2], v_a, v_b, self._frequency, self.drive is not None,
                  float(temps[0]), float(temps[1]), self._crest, self._a_min, self._fric, self.inertia, load,
-                 self.jacobian_reuse, self.out, self._cache)
+                 self.jacobian_reuse, self.out, self._cache, ledger)
         elapsed = n_steps * self.dt
         self.time += elapsed
+        e = self.energy
+        e.electrical += ledger[P_L_ELEC]
+        e.load += ledger[P_L_LOAD]
+        e.dissipated += ledger[P_L_STATOR] + ledger[P_L_CONTACT]
+        e.contact += ledger[P_L_CONTACT]
+        self._period = (elapsed, (ledger[P_L_ELEC], ledger[P_L_LOAD], ledger[P_L_STATOR], ledger[P_L_CONTACT]),
+                        self._spring_energy() - spring)
         self._refresh()
         if elapsed > 0.0:
-            q_stator, q_rotor = heat_split(self._losses)
-            self._heat[0] += q_stator * elapsed
-            self._heat[1] += q_rotor * elapsed
+            to_stator = self._contact_shares()[0]
+            self._heat[0] += ledger[P_L_STATOR] + to_stator * ledger[P_L_CONTACT]
+            self._heat[1] += (1.0 - to_stator) * ledger[P_L_CONTACT]
             self._heat_time += elapsed
             if self._heat_time >= THERMAL_PERIOD * (1.0 - 1e-9):
                 self._update_thermal()
 
     def _update_thermal(self):
-        """The heat accumulated since the last update into the network, as its mean power over that time."""
+        """The heat accumulated since the last update into the network, as its mean power over that time;
+        the heat the network gives off meanwhile (trapezoidal) into :attr:`energy`."""
         if self._heat_time > 0.0:
             h = self._heat_time
+            before = self._boundary_flux()
             self.thermal.step((self._heat[0] / h, self._heat[1] / h), h)
+            self.energy.environment += 0.5 * h * (before + self._boundary_flux())
             self._heat, self._heat_time = [0.0, 0.0], 0.0
 
+    def _boundary_flux(self):
+        """Heat flow [W] from the network to ambient (housing) and to the cooling air (stator, rotor)."""
+        net, p = self.thermal, self.thermal.params
+        t_s, t_r, t_h = net.temperatures
+        flux = p.g_housing_ambient * (t_h - net.ambient)
+        if net.forced_air:
+            flux += p.g_stator_air * (t_s - net.air_temperature) + p.g_rotor_air * (t_r - net.air_temperature)
+        return float(flux)
+
+    def _contact_shares(self):
+        """(stator, rotor) shares of the contact's heat (:func:`~.thermal.heat_split`: half the friction heat
+        each, the polymer and rotor losses to the rotor), as the map's loss channels split it now."""
+        o = self.out
+        stator, rotor = heat_split(Losses(dielectric=0.0, piezoelectric=0.0, stator=0.0, rotor=o[O_ROTOR_LOSS],
+                                          polymer_normal=o[O_NORMAL], polymer_shear=o[O_SHEAR],
+                                          friction=o[O_FRICTION]))
+        total = stator + rotor
+        return (0.5, 0.5) if not total > 0.0 else (stator / total, rotor / total)
+
     def _refresh(self):
-        """Recompute the electrical quantities and losses of the present state."""
+        """Recompute the electrical quantities of the present state and the powers of the last step (their
+        means over it; at the present state when it was empty)."""
         self._compute_electrical()
         e, o = self._electrical, self.out
-        self._losses = Losses(dielectric=e[4].real, piezoelectric=e[5].real, stator=e[6].real,
-                              rotor=float(o[O_ROTOR_LOSS]), polymer_normal=float(o[O_NORMAL]),
-                              polymer_shear=float(o[O_SHEAR]), friction=float(o[O_FRICTION]))
+        elapsed, (electrical, load, stator_side, contact), spring = self._period
+        if elapsed > 0.0:
+            p_in = electrical / elapsed
+            p_out = (load + spring) / elapsed
+            stator_side, contact = stator_side / elapsed, contact / elapsed
+        else:
+            p_in, p_out = e[3].real, o[O_LOAD] * self.state[SPEED]
+            stator_side = e[4].real + e[5].real + e[6].real
+            contact = o[O_FRICTION] + o[O_NORMAL] + o[O_SHEAR] + o[O_ROTOR_LOSS]
+        # the breakdown: the means split as the losses are split now
+        s_parts = (e[4].real, e[5].real, e[6].real)
+        c_parts = (float(o[O_ROTOR_LOSS]), float(o[O_NORMAL]), float(o[O_SHEAR]), float(o[O_FRICTION]))
+        s_total, c_total = sum(s_parts), sum(c_parts)
+        s_parts = [stator_side * x / s_total for x in s_parts] if s_total > 0.0 else [stator_side, 0.0, 0.0]
+        c_parts = [contact * x / c_total for x in c_parts] if c_total > 0.0 else [0.0, 0.0, 0.0, contact]
+        self._p_in, self._p_out = float(p_in), float(p_out)
+        self._losses = Losses(dielectric=s_parts[0], piezoelectric=s_parts[1], stator=s_parts[2], rotor=c_parts[0],
+                              polymer_normal=c_parts[1], polymer_shear=c_parts[2], friction=c_parts[3])
 
     def _fresh(self):
         """The electrical quantities (:meth:`_compute_electrical`), recomputed if the drive changed since."""
@@ -778,6 +986,20 @@ class MotorSimulator:
         self.step(0)
 
     # ---- outputs ------------------------------------------------------------------------------------
+    def _spring_energy(self):
+        return 0.5 * self.load.stiffness * (self.state[ANGLE] - self.load.spring_zero) ** 2
+
+    def stored_energy(self):
+        """The :class:`StoredEnergy` now."""
+        st, p = self.state, self.thermal.params
+        z2 = st[ZC_RE] ** 2 + st[ZC_IM] ** 2 + st[ZS_RE] ** 2 + st[ZS_IM] ** 2
+        omega = 2.0 * math.pi * self._frequency
+        t_s, t_r, t_h = self.thermal.temperatures
+        return StoredEnergy(kinetic=0.5 * self.inertia * st[SPEED] ** 2,
+                            spring=self._spring_energy(),
+                            wave=0.5 * omega * omega * z2,
+                            thermal=p.c_stator * t_s + p.c_rotor * t_r + p.c_housing * t_h + sum(self._heat))
+
     def linear(self):
         """(λ_s, Θ̃, C_p, Θ̃_sensor, C_sensor) at the present drive level and stator temperature."""
         v, t = self._drive_level(), self.thermal.temperatures[0]
@@ -825,7 +1047,7 @@ class MotorSimulator:
         rc, rs = self._rotor_modal(zc, zs, o)
         r_plus, r_minus = abs(0.5 * (rc + 1j * rs)), abs(0.5 * (rc - 1j * rs))
         t_s, t_r, t_h = self.thermal.temperatures.tolist()
-        p_in, p_out = e[3].real, load * speed
+        p_in, p_out = self._p_in, self._p_out
         lam_s = e[7:9]
         return MotorSnapshot(
             t=self.time, speed=speed, position=st[ANGLE], load_torque=load, interface_torque=o[O_TORQUE],
@@ -862,7 +1084,7 @@ class MotorSimulator:
             sensor_available=has_sensor, sensor_amplitude=abs(e[2]) if has_sensor else math.nan,
             sensor_phase=cmath.phase(e[2] * to_a) if has_sensor else math.nan,
             current_amplitude_a=abs(ia), current_phase_a=cmath.phase(ia * to_a),
-            current_amplitude_b=abs(ib), current_phase_b=cmath.phase(ib * to_a), input_power=e[3].real,
+            current_amplitude_b=abs(ib), current_phase_b=cmath.phase(ib * to_a), input_power=self._p_in,
         )
 
     def _compute_electrical(self):
