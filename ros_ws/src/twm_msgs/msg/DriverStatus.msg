@@ -9,6 +9,7 @@ uint8 STATE_PULLOUT_RECOVERY = 4  # pull-out detected: jumped back up, re-sweepi
 uint8 STATE_DERATED = 5        # over-temperature: output reduced
 uint8 STATE_FAULT = 6          # a fault stops the output (see active_faults)
 uint8 STATE_TIMEOUT = 7        # no DriverCommand within the command timeout: output off
+uint8 STATE_IDLE = 8           # enabled with a setpoint below the stop threshold: output ramped to zero, held
 
 # fault bits (fault_flags) and their names in active_faults
 uint32 FAULT_SENSOR_DISCONNECTED = 1

@@ -38,7 +38,7 @@ STAMP = "stamp"
 DEFAULT_RADIUS = 0.5 * (0.028065 + 0.0298)  # USR60 contact annulus (preset usr60)
 N_WAVES = 9  # B0,9 for every preset
 
-STATE_NAMES = ["disabled", "sweeping", "tracking", "reversing", "pullout_recovery", "derated", "fault", "timeout"]
+STATE_NAMES = ["disabled", "sweeping", "tracking", "reversing", "pullout_recovery", "derated", "fault", "timeout", "idle"]
 
 
 @dataclasses.dataclass(frozen=True)
