@@ -27,6 +27,7 @@ from twm_driver_emu.driver import (
     load_config,
 )
 from twm_driver_emu.driver.constants import interface_constants
+from twm_driver_emu.driver.output_stage import OutputStage
 from twm_driver_emu.driver.signals import PI, DecayingPeak, Encoder, clamp, rate_limit, wrap
 
 CFG = load_config("usr60")
@@ -92,7 +93,7 @@ def test_overrides_by_dotted_name_and_unknown_keys_are_refused():
 def test_codes_are_the_twm_msgs_constants_and_name_what_users_see():
     # state_name and active_faults as the package README documents them
     assert [(s.value, STATE_NAMES[s]) for s in State] == list(enumerate(
-        ["disabled", "sweeping", "tracking", "reversing", "pullout_recovery", "derated", "fault", "timeout"]))
+        ["disabled", "sweeping", "tracking", "reversing", "pullout_recovery", "derated", "fault", "timeout", "idle"]))
     assert [(int(f), name) for f, name in FAULT_NAMES.items()] == [
         (1, "sensor_disconnected"), (2, "sensor_noisy"), (4, "supply_sag"), (8, "phase_lost"), (16, "amplifier"),
         (32, "over_temperature"), (64, "stall"), (128, "pullout")]
@@ -219,7 +220,7 @@ def test_the_speed_input_sets_the_amplitude_target_through_the_calibration():
 def test_zero_setpoint_idles_the_output_and_a_new_setpoint_resweeps():
     driver, plant, cmd, _ = start(5.0)
     log = run(driver, plant, 1.0, dataclasses.replace(cmd, speed_setpoint=0.0))
-    assert log[-1][1].state == State.DISABLED and log[-1][1].state_name == "idle"
+    assert log[-1][1].state == State.IDLE and log[-1][1].state_name == "idle"
     assert not log[-1][0].enable
     log = run(driver, plant, 0.2, cmd)
     assert log[0][1].state == State.SWEEPING and log[0][0].frequency == CFG.frequency.start_hz
@@ -577,3 +578,57 @@ def test_over_current_folds_back_and_trips_the_amplifier():
     driver2 = Driver(CFG)
     log = run(driver2, plant, 1.0, cmd)
     assert log[-1][1].state == State.FAULT and log[-1][1].fault_flags & Fault.AMPLIFIER
+
+
+# -- regressions: direction at start, noise ---------------------------------------------------------------------
+
+
+def test_the_output_starts_from_rest_in_the_commanded_direction():
+    """From zero output the phase takes the commanded sign at once: it used to slew through zero with the
+    amplitude already rising, a standing wave the sensor check took for a disconnected sensor."""
+    stage = OutputStage(CFG)
+    stage.phase = math.pi / 2  # the last run's direction
+    amplitude = stage.step(0.01, CFG.output.voltage_peak, CFG.frequency.start_hz, -math.pi / 2, 24.0, 0.0,
+                           CFG.frequency.band_hz[0], CFG.frequency.band_hz[1])
+    assert amplitude > 0.0 and stage.phase == -math.pi / 2
+
+
+def test_restart_in_the_other_direction_after_a_disable_runs_without_a_fault():
+    driver, plant, cmd, _ = start(3.0)
+    run(driver, plant, 0.5, dataclasses.replace(cmd, enable=False))
+    log = run(driver, plant, 3.0, dataclasses.replace(cmd, direction=-1))
+    on = [out for out, _, _ in log if out.enable]
+    assert on and all(out.phase_b == -math.pi / 2 for out in on)
+    assert all(s.fault_flags == 0 for _, s, _ in log)
+    assert log[-1][1].state == State.TRACKING
+
+
+def test_large_speed_steps_without_noise_are_not_a_noisy_sensor():
+    """The amplitude hold moving the sensor amplitude after a setpoint step is the signal, not noise."""
+    driver, plant, cmd, log = start(2.0, cmd=command(speed_setpoint=5.0))
+    for speed in (30.0, 2.0, 25.0, 8.0):
+        log += run(driver, plant, 1.5, dataclasses.replace(cmd, speed_setpoint=speed))
+    assert not any(s.fault_flags & Fault.SENSOR_NOISY for _, s, _ in log)
+
+
+def test_injected_sensor_noise_is_flagged_and_a_fluctuating_vibration_is_not():
+    """SENSOR_NOISY is the sensor channel's own noise (the phase currents are steady); when the currents
+    fluctuate as well the vibration itself does (a contact instability), and the driver raises its floor
+    above the frequency where it happens instead."""
+    driver, plant, cmd, _ = start(3.0)
+    driver.inject(Injection.SENSOR_NOISY, True, 5.0)  # ~7 % of the amplitude
+    log = run(driver, plant, 3.0, cmd)
+    assert log[-1][1].fault_flags & Fault.SENSOR_NOISY
+    driver.inject(Injection.SENSOR_NOISY, False)
+    run(driver, plant, 3.0, cmd)
+    floor = driver.last_status.frequency_floor
+    step = [0]
+
+    def squeal(k, driver, plant):  # the vibration beats from sample to sample
+        step[0] += 1
+        plant.amplitude *= 1.0 + 0.6 * (-1) ** step[0]
+
+    log = run(driver, plant, 1.0, cmd, on_step=squeal)
+    assert not any(s.fault_flags & Fault.SENSOR_NOISY for _, s, _ in log)
+    assert any("contact instability" in n for _, s, _ in log for n in s.notes)
+    assert driver.last_status.frequency_floor > floor + CFG.protection.instability_margin_hz - 1.0

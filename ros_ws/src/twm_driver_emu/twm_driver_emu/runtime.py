@@ -37,7 +37,8 @@ NODE_PARAMETERS = {
     "command_timeout": (0.5, "output off (TIMEOUT) without a DriverCommand for this long [s]; 0: no watchdog", False),
     "command_sync": (True, "with use_sim_time: wait for a DriverCommand stamped >= t before each update", False),
     "command_sync_timeout": (5.0, "stop waiting for the upstream after this long [s, wall clock]", False),
-    "feedback_timeout": (0.5, "output off and FAULT without ElectricalFeedback for this long [s]", False),
+    "feedback_timeout": (2.0, "output off and FAULT without ElectricalFeedback for this long [s] (a peer may pause "
+                         "for up to 1 s under load)", False),
     "noise_seed": (0, "seed of the injected sensor noise", True),
     "diagnostics_period": (1.0, "period of /diagnostics between events [s of feedback time]", False),
 }

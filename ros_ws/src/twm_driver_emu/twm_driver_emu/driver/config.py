@@ -110,6 +110,11 @@ class ProtectionConfig:
     sensor_open_time_s: float = 0.05
     sensor_open_noise_v: float = 0.02  # pick-up an open sensor input reads [V rms]
     noise_warn_fraction: float = 0.03  # sensor noise std above this x amplitude: SENSOR_NOISY
+    vibration_limit_ratio: float = 1.5  # sensor amplitude above this x the largest calibrated one: STALL
+    vibration_limit_time_s: float = 0.03  # ... for this long [s]
+    instability_current_fraction: float = 0.02  # phase-current scatter above this x its amplitude: squeal
+    instability_time_s: float = 0.2  # ... for this long [s]
+    instability_margin_hz: float = 100.0  # the floor is raised this far above where it squealed [Hz]
     phase_loss_ratio: float = 0.3  # admittance of one phase below this x the other's: PHASE_LOST
     phase_loss_time_s: float = 0.05
     min_check_voltage_fraction: float = 0.3  # sensor/phase checks need drive above this x voltage_peak

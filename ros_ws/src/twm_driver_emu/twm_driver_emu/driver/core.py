@@ -30,13 +30,19 @@ from .constants import STATE_NAMES, Fault, Injection, SpeedMode, State, Tracking
 from .faults import FaultConditions
 from .output_stage import Applied, OutputStage, bus_voltage
 from .protections import Debounce, PulloutDetector, ResonanceEstimator, ThermalProtection, thermal_scale
-from .signals import PI, Encoder, LowPass, PhasorLowPass, clamp, rate_limit, wrap
+from .signals import PI, Encoder, LowPass, PhasorLowPass, Scatter, clamp, rate_limit, wrap
 
 NAN = math.nan
 #: Dwell at the start frequency once the output is up: settles the vibration, measures the phase reference [s].
 START_DWELL_S = 0.05
 #: The sensor noise estimate must stay above its threshold this long before SENSOR_NOISY is flagged [s].
 NOISE_CONFIRM_S = 0.3
+#: Time constant of the sensor-noise and current-scatter estimates [s].
+SCATTER_FILTER_S = 0.5
+#: The feedback may show the motor as an output this old left it (a late or paused peer) [s]: the sensor,
+#: phase and pull-out checks wait this long (at least three sample periods) after the output rose to where
+#: they apply and after a gap in the feedback.
+OUTPUT_LAG_S = 0.1
 #: The fault bits as plain ints, by name (IntFlag arithmetic costs about a microsecond an operation).
 BIT = SimpleNamespace(**{f.name: int(f) for f in Fault})
 #: Faults that stop the output while latched.
@@ -119,7 +125,7 @@ class Run(Enum):
 
 
 #: The State a run state reports (TRACK: DERATED while derating).
-RUN_STATE = {Run.OFF: State.DISABLED, Run.IDLE: State.DISABLED, Run.SWEEP: State.SWEEPING, Run.TRACK: State.TRACKING,
+RUN_STATE = {Run.OFF: State.DISABLED, Run.IDLE: State.IDLE, Run.SWEEP: State.SWEEPING, Run.TRACK: State.TRACKING,
              Run.REVERSE: State.REVERSING, Run.RECOVER: State.PULLOUT_RECOVERY}
 
 
@@ -129,8 +135,10 @@ class _Step:
     measure: ``t`` stamp [s], ``dt`` time since the last step [s], ``notes`` (status notes, in order), ``m``
     the :class:`~.faults.Measurement`, ``prev`` the Applied that produced this feedback, ``raw_ok`` (the sensor
     reading is usable), ``a_f``/``ph_f`` filtered sensor amplitude [V] and phase [rad], ``sigma`` sensor noise
-    std [V], ``gain_factor`` of the tracking loops, ``v_prev``/``v_mean`` output amplitude before / after a lost
-    phase [V], ``checking`` (the output is high enough for the sensor, phase and pull-out checks),
+    std [V], ``scatter`` relative fluctuation of the phase currents, ``gain_factor`` of the tracking loops,
+    ``v_prev``/``v_mean`` output amplitude before / after a lost phase [V], ``v_seen`` the part of it the
+    motor's phase currents show [V], ``checking`` (the output is high enough for the sensor, phase and
+    pull-out checks),
     ``gain``/``raw_gain`` filtered / unfiltered sensor-to-drive gain, ``v_bus`` [V], ``i_supply`` [A], ``speed``
     encoder speed [rad/s] (NaN without encoder), ``temperature`` [degC], ``derate`` factor, ``shutdown``
     (over-temperature), ``scale`` thermal frequency scale, ``floor`` frequency floor [Hz];
@@ -145,7 +153,8 @@ class _Step:
     """
 
     __slots__ = (
-        "t", "dt", "notes", "m", "prev", "raw_ok", "a_f", "ph_f", "sigma", "gain_factor", "v_prev", "v_mean",
+        "t", "dt", "notes", "m", "prev", "raw_ok", "a_f", "ph_f", "sigma", "scatter", "gain_factor", "v_prev", "v_mean",
+        "v_seen",
         "checking", "gain", "raw_gain", "v_bus", "i_supply", "speed", "temperature", "derate", "shutdown", "scale",
         "floor", "open_cond", "i_max", "warn",
         "tracking", "speed_mode", "direction", "setpoint", "display", "running",
@@ -188,8 +197,9 @@ class Driver:
         self.stage = OutputStage(config)
         self.encoder = Encoder(config.speed_loop.encoder_counts_per_rev, config.speed_loop.speed_filter_s)
         self.sensor = PhasorLowPass(config.tracking.sensor_filter_s)
-        self.noise_var = LowPass(0.5)
-        self.prev_raw = NAN
+        self.sensor_scatter = Scatter(SCATTER_FILTER_S)  # noise of the sensor reading [V]
+        self.current_scatter = (Scatter(SCATTER_FILTER_S), Scatter(SCATTER_FILTER_S))  # of each phase current [A]
+        self.unstable_ref_hz = -math.inf  # highest frequency a contact instability was seen at (reference T)
         self.resonance = ResonanceEstimator(config)
         self.pullout = PulloutDetector(config)
         self.thermal = ThermalProtection(config)
@@ -200,10 +210,15 @@ class Driver:
         self.db_phase = Debounce(config.protection.phase_loss_time_s)
         self.db_stall = Debounce(config.protection.stall_time_s)
         self.db_noise = Debounce(NOISE_CONFIRM_S)
+        self.db_vibration = Debounce(config.protection.vibration_limit_time_s)
+        self.db_unstable = Debounce(config.protection.instability_time_s)
         self.temperature = NAN
         self.cmd = None
         self.enable_edge = False
         self.t = NAN
+        self.period = LowPass(1.0)  # the typical time between feedback samples [s]
+        self.admittance = LowPass(1.0)  # mean phase current per volt of output while tracking [A/V]
+        self.checks_from = math.inf  # feedback time from which the output-dependent checks apply [s]
         self.run = Run.OFF
         self.direction = 1
         self.f_cmd = config.frequency.start_hz
@@ -237,6 +252,7 @@ class Driver:
         self.pullout.peak.window = p.pullout_window_s
         self.db_sensor.hold, self.db_phase.hold, self.db_stall.hold = (
             p.sensor_open_time_s, p.phase_loss_time_s, p.stall_time_s)
+        self.db_vibration.hold, self.db_unstable.hold = p.vibration_limit_time_s, p.instability_time_s
         self.encoder.resolution = 2.0 * math.pi / sl.encoder_counts_per_rev
         self.encoder.filter.tau = sl.speed_filter_s
         self.faults.open_noise_v = p.sensor_open_noise_v
@@ -325,11 +341,19 @@ class Driver:
         self.pullout_count += 1
         self.pullout_times = [x for x in self.pullout_times if x > t - p.pullout_period_s] + [t]
         self.resonance.pullout(f_po, temperature)
-        self.noise_var.reset()
+        self._reset_scatter()
         notes.append(f"pull-out at {f_po:.0f} Hz: jumped to {self.cfg.frequency.start_hz:.0f} Hz, re-sweeping")
         if len(self.pullout_times) > p.max_pullouts:
             self.latched |= BIT.PULLOUT
         self._start_sweep(Run.RECOVER)
+
+    def _reset_scatter(self):
+        """Forget the noise and fluctuation estimates (the operating point jumped)."""
+        self.sensor_scatter.reset()
+        for c in self.current_scatter:
+            c.reset()
+        self.db_noise.reset()
+        self.noisy = False
 
     def _enter_track(self, tracking, speed_mode, a_f, v_work):
         self.resonance.end_sweep(self.f_cmd, self.temperature)
@@ -368,49 +392,78 @@ class Driver:
         p, o, tc = cfg.protection, cfg.output, cfg.tracking
         t = float(fb.t)
         s.t = t
-        s.dt = dt = 0.0 if not math.isfinite(self.t) else clamp(t - self.t, 0.0, 0.25)
+        # the step's time: after a gap in the feedback (a paused peer) at most three typical periods, so that
+        # loops and debounces do not take the gap for time they acted or a condition lasted
+        gap = t - self.t if math.isfinite(self.t) else 0.0
+        typical = self.period.value if math.isfinite(self.period.value) else 0.25
+        s.dt = dt = clamp(gap, 0.0, min(3.0 * typical, 0.25))
+        if gap > 0.0 and gap <= 3.0 * typical:
+            self.period.update(gap, gap)
         self.t = t if not math.isfinite(self.t) else max(t, self.t)
         s.notes = []
         self.jump = False
         s.m = m = self.faults.measure(fb)
         s.prev = prev = self.applied
 
-        amp, noise_var = m.sensor_amplitude, self.noise_var
+        amp = m.sensor_amplitude
         s.raw_ok = raw_ok = m.sensor_available and math.isfinite(amp) and math.isfinite(m.sensor_phase)
-        if raw_ok:
-            # sensor noise from first differences while tracking (the output is steady then); the clip keeps
-            # steps of the signal itself from counting as noise
-            if math.isfinite(self.prev_raw) and dt > 0.0 and self.run is Run.TRACK:
-                d2 = 0.5 * (amp - self.prev_raw) ** 2
-                var = noise_var.value if math.isfinite(noise_var.value) else 0.0
-                a_f_prev = self.sensor.amplitude
-                ref = a_f_prev if math.isfinite(a_f_prev) else amp
-                noise_var.update(min(d2, 16.0 * var + (0.02 * ref) ** 2), dt)
-            self.prev_raw = amp
+        # noise of the sensor reading and fluctuation of the phase currents while tracking (the output is
+        # steady then): injected noise is in the sensor channel only, a vibration that will not settle (a
+        # contact instability) in both
+        counting = dt if self.run is Run.TRACK else 0.0
+        s.sigma = sigma = self.sensor_scatter.update(amp if raw_ok else NAN, counting)
+        scatter = 0.0
+        for current, estimate in zip((m.current_a, m.current_b), self.current_scatter, strict=True):
+            spread = estimate.update(current, counting)
+            scatter = max(scatter, spread / current if current > 0.0 else 0.0)
+        s.scatter = scatter
         self.sensor.tau = tc.noisy_filter_s if self.noisy else tc.sensor_filter_s
         self.sensor.update(amp, m.sensor_phase, dt)
         a_f, ph_f = self.sensor.polar()
         s.a_f, s.ph_f = a_f, ph_f
-        s.sigma = sigma = math.sqrt(noise_var.value) if math.isfinite(noise_var.value) else 0.0
         if math.isfinite(a_f) and a_f > 1.0:
-            if self.db_noise.update(sigma > p.noise_warn_fraction * a_f, dt):
+            motor = scatter >= 0.5 * p.instability_current_fraction
+            if self.db_noise.update(sigma > p.noise_warn_fraction * a_f and not motor, dt):
                 self.noisy = True
-            elif sigma < 0.5 * p.noise_warn_fraction * a_f:
+            elif sigma < 0.5 * p.noise_warn_fraction * a_f or motor:
                 self.noisy = False
         s.gain_factor = tc.noisy_gain_factor if self.noisy else 1.0
 
         s.v_prev = v_prev = self.stage.amplitude  # what produced this feedback (before a lost phase is zeroed)
         s.v_mean = v_mean = 0.5 * (prev.amplitude_a + prev.amplitude_b) if prev.enable else 0.0
-        s.checking = checking = prev.enable and v_prev >= p.min_check_voltage_fraction * o.voltage_peak
-        s.gain = a_f / v_mean if (checking and v_mean > 0.0 and math.isfinite(a_f)) else NAN
+        # the output-dependent checks: once the output has been high enough, with regular feedback, for as long
+        # as the feedback may lag it
+        high = prev.enable and v_prev >= p.min_check_voltage_fraction * o.voltage_peak
+        if not high:
+            self.checks_from = math.inf
+        elif gap > 3.0 * typical or self.checks_from == math.inf:
+            self.checks_from = t + max(OUTPUT_LAG_S, 3.0 * typical)
+        # the drive the motor shows: the phase currents say how much of the output it has seen (a late peer's
+        # feedback reflects an older output; the capacitive current follows the voltage at once)
+        i_mean = 0.5 * (m.current_a + m.current_b)
+        y = self.admittance.value
+        s.v_seen = v_seen = min(v_mean, i_mean / y) if math.isfinite(y) and y > 0.0 else v_mean
+        s.checking = checking = (high and t >= self.checks_from - 1e-9
+                                 and v_seen >= p.min_check_voltage_fraction * o.voltage_peak)
+        s.gain = a_f / v_seen if (checking and math.isfinite(a_f)) else NAN
         # unfiltered gain for the pull-out watch: a collapse must be seen at once, noise cannot fake a halving
-        s.raw_gain = amp / v_mean if (checking and v_mean > 0.0 and raw_ok) else NAN
+        s.raw_gain = amp / v_seen if (checking and raw_ok) else NAN
         s.v_bus, s.i_supply = bus_voltage(cfg, self.faults.supply_sag, m.input_power, m.current_a, m.current_b)
         s.speed = self.encoder.speed if self.encoder_enabled else NAN
         s.temperature = temperature = self.temperature
         s.derate, s.shutdown = self.thermal.update(temperature)
         s.scale = scale = thermal_scale(cfg, temperature)
-        s.floor = self.resonance.floor(temperature, scale, self.lowest_stable_hz)
+        s.floor = self._floor(temperature, scale)
+
+    def _floor(self, temperature, scale):
+        """The frequency floor [Hz]: the resonance estimator's (band, resonance + margin, lowest stable
+        frequency), and above where a contact instability was seen."""
+        floor = self.resonance.floor(temperature, scale, self.lowest_stable_hz)
+        if self.unstable_ref_hz > 0.0:
+            fc = self.cfg.frequency
+            floor = min(max(floor, self.unstable_ref_hz * scale + self.cfg.protection.instability_margin_hz),
+                        fc.start_hz)
+        return floor
 
     def _protect(self, s):
         """Latch reset on an enable edge, fault detection, warnings."""
@@ -423,6 +476,8 @@ class Driver:
             self.db_sensor.reset()
             self.db_phase.reset()
             self.db_stall.reset()
+            self.db_vibration.reset()
+            self.db_unstable.reset()
             self.pullout_times = []
             self.enable_edge = False
 
@@ -430,9 +485,27 @@ class Driver:
         s.open_cond = open_cond = False
         if cfg.sensor_electrode:
             s.open_cond = open_cond = checking and (
-                not s.raw_ok or m.sensor_amplitude < p.sensor_open_ratio * max(v_mean, 1e-9))
+                not s.raw_ok or m.sensor_amplitude < p.sensor_open_ratio * s.v_seen)
+            if checking and not open_cond and self.run is Run.TRACK and v_mean > 0.0:
+                self.admittance.update(0.5 * (m.current_a + m.current_b) / v_mean, dt)
             if self.db_sensor.update(open_cond, dt):
                 self.latched |= BIT.SENSOR_DISCONNECTED
+            # the stator vibrating far beyond what the drive gives it (back-driven, or a contact instability
+            # feeding its backward wave): the motor no longer follows its drive
+            a_max = p.vibration_limit_ratio * max(cfg.tracking.calibration_sensor_v)
+            over = checking and s.raw_ok and m.sensor_amplitude > a_max
+            if self.db_vibration.update(over, dt):
+                self.latched |= BIT.STALL
+                s.notes.append(f"sensor {m.sensor_amplitude:.0f} V: the stator vibrates beyond its drive, output off")
+            # a contact instability (squeal): the operating point will not settle; stay above where it was
+            if self.db_unstable.update(self.run is Run.TRACK and checking and s.scatter > p.instability_current_fraction,
+                                       dt):
+                f_seen = s.prev.frequency
+                self.unstable_ref_hz = max(self.unstable_ref_hz, f_seen / s.scale)
+                self._reset_scatter()
+                self.db_unstable.reset()
+                s.floor = self._floor(s.temperature, s.scale)
+                s.notes.append(f"contact instability at {f_seen:.0f} Hz: frequency floor raised to {s.floor:.0f} Hz")
             if self.noisy:
                 warn |= BIT.SENSOR_NOISY
         if checking and v_prev > 0.0:
@@ -492,7 +565,7 @@ class Driver:
         elif setpoint < tc.stop_below_rad_s:
             if self.run is not Run.OFF:
                 self.run = Run.IDLE
-            s.display = State.DISABLED
+            s.display = State.IDLE
             notes.append("idle: speed setpoint 0")
         else:
             if self.run in (Run.OFF, Run.IDLE):
@@ -741,8 +814,6 @@ class Driver:
         level = 2 if display is State.FAULT else (
             1 if (display is State.TIMEOUT or s.warn or s.warn_sat or self.stage.current_limited or notes) else 0)
         state_name = STATE_NAMES[display]
-        if self.run is Run.IDLE and display is State.DISABLED:
-            state_name = "idle"
         names = fault_names(flags)
         message = state_name + (f" ({', '.join(names)})" if names else "")
         if notes:
@@ -762,7 +833,8 @@ class Driver:
             values={
                 "sensor_amplitude_filtered": s.a_f, "sensor_phase_shift": s.phase_shift,
                 "sensor_phase_shift_target": s.phase_target if running else NAN,
-                "sensor_noise_std": s.sigma, "resonance_source": self.resonance.source(temperature, s.scale),
+                "sensor_noise_std": s.sigma, "current_scatter": s.scatter,
+                "resonance_source": self.resonance.source(temperature, s.scale),
                 "resonance_fit_hz": self.resonance.fit_hz,
                 "pullout_count": self.pullout_count, "derate": derate, "output_limit": self.stage.v_max,
                 "saturated": s.warn_sat, "foldback": self.stage.foldback, "at_floor": self.at_floor,

@@ -79,6 +79,7 @@ class OutputStage:
         cfg = self.cfg
         o, f = cfg.output, cfg.frequency
         i_limit, foldback = o.current_limit_a, self.foldback
+        was_off = self.amplitude <= 0.0  # the output this step starts from
         if math.isfinite(i_max) and i_max > i_limit:
             self.foldback = foldback = max(0.1, foldback - 2.0 * dt * (i_max / i_limit - 1.0) - 0.02)
             self.current_limited = True
@@ -98,8 +99,8 @@ class OutputStage:
             lo, hi = f.band_hz
             self.frequency = clamp(rate_limit(self.frequency, f_target, f.slew_hz_per_s, dt), lo, hi)
         phase = self.phase
-        if amplitude <= 0.0:
-            self.phase = phase_target  # the sign flips only at zero output
+        if was_off or amplitude <= 0.0:
+            self.phase = phase_target  # the sign flips only at zero output: the step starts or ends there
         elif math.copysign(1.0, phase_target) != math.copysign(1.0, phase):
             self.phase = math.copysign(max(abs(rate_limit(abs(phase), 0.0, o.phase_slew_rad_per_s, dt)), 1e-6), phase)
         else:

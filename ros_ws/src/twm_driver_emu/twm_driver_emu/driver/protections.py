@@ -10,18 +10,27 @@ from .signals import DecayingPeak, LowPass
 
 
 class Debounce:
-    """True once ``condition`` has held for ``hold`` seconds without interruption."""
+    """True once ``condition`` has held for ``hold`` seconds, and on at least :data:`MIN_SAMPLES` consecutive
+    samples, without interruption (one sample after a gap in the samples is not a lasting condition)."""
+
+    MIN_SAMPLES = 3
 
     def __init__(self, hold):
         self.hold = hold
         self.elapsed = 0.0
+        self.samples = 0
 
     def reset(self):
         self.elapsed = 0.0
+        self.samples = 0
 
     def update(self, condition, dt):
-        self.elapsed = self.elapsed + dt if condition else 0.0
-        return condition and self.elapsed >= self.hold - 1e-12
+        if condition:
+            self.elapsed += dt
+            self.samples += 1
+        else:
+            self.elapsed, self.samples = 0.0, 0
+        return condition and self.elapsed >= self.hold - 1e-12 and self.samples >= self.MIN_SAMPLES
 
 
 def thermal_scale(cfg, temperature_c):

@@ -47,6 +47,35 @@ class LowPass:
         return self.value
 
 
+class Scatter:
+    """Noise of a sampled signal: the standard deviation estimated from its second differences,
+    d = x_k - 2 x_(k-1) + x_(k-2) with var(d) = 6 sigma^2 for white noise, low-passed with ``tau`` [s]. A steady
+    signal, a ramp or a slow curve gives none; each d^2 is clipped at 16x the estimate plus (2 % of the signal)^2,
+    so that a single step of the signal counts little."""
+
+    def __init__(self, tau):
+        self.var = LowPass(tau)
+        self.prev = (math.nan, math.nan)
+
+    def reset(self):
+        self.var.reset()
+        self.prev = (math.nan, math.nan)
+
+    @property
+    def std(self):
+        return math.sqrt(self.var.value) if math.isfinite(self.var.value) else 0.0
+
+    def update(self, x, dt):
+        """Add the sample ``x`` taken ``dt`` [s] after the last one; returns the estimate."""
+        p1, p2 = self.prev
+        if math.isfinite(x) and math.isfinite(p1) and math.isfinite(p2) and dt > 0.0:
+            d2 = (x - 2.0 * p1 + p2) ** 2 / 6.0
+            var = self.var.value if math.isfinite(self.var.value) else 0.0
+            self.var.update(min(d2, 16.0 * var + (0.02 * x) ** 2), dt)
+        self.prev = (x, p1)
+        return self.std
+
+
 class PhasorLowPass:
     """Low-pass of a phasor amplitude*e^{i phase}: filters amplitude and phase together, robust to wrapping."""
 
