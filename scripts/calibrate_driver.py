@@ -1,153 +1,191 @@
 #!/usr/bin/env python3
-"""Factory calibration of the emulated driver on the motor model (twm_model node, stepping mode).
+"""Factory calibration of the emulated driver on the motor model, written into the driver's settings file.
 
-Plays the calibration rig a driver manufacturer would use: it drives the motor directly (DriveCommand, both
-phases in quadrature), measures what the driver will later see (sensor-electrode amplitude and phase) and
-what a dynamometer shows (speed, from MotorState), and prints the numbers of a driver configuration:
+Plays the calibration rig a driver manufacturer would use, on the model the driver runs against (twm_model's
+``MotorRuntime`` in this process, the model node's own logic): it drives the motor directly (both phases at
+the working voltage, in quadrature), measures what the driver will later see (sensor-electrode amplitude
+and phase) and what a dynamometer shows (speed, its inertia on the shaft), on a cold motor (ambient and forced
+cooling air at the model's default ambient temperature, so that it stays there), and writes into
+``twm_driver_emu/config/<preset>.yaml`` (the base section for the file's default rotor, the ``rotors:`` entry
+for another):
 
-* the no-load speed against sensor amplitude at the working voltage, frequencies from the start frequency
-  down to the lowest stable frequency (tracking.calibration_speed_rad_s / calibration_sensor_v);
-* the sensor phase shift from its start-frequency value against speed, over the part where it falls
-  monotonically (tracking.calibration_phase_shift_rad, the phase-lock table);
-* the no-load speed against drive voltage at the rated frequency (for the speed-via-amplitude range);
-* the pull-out (jump-down) frequency when the frequency keeps falling (frequency.nominal_resonance_hz).
+* ``tracking.calibration_speed_rad_s`` / ``calibration_sensor_v``: the no-load speed against the sensor
+  amplitude, at frequencies from ``frequency.start_hz`` down to the rotor's ``lowest_stable_hz`` (denser
+  toward it, where the speed changes fast);
+* ``tracking.calibration_phase_shift_rad``: the sensor phase shift from its start-frequency value at those
+  speeds, over the part where it falls monotonically (it turns back near resonance), then held;
+* ``tracking.rated_speed_rad_s``: the no-load speed at the rated frequency ``frequency.default_fixed_hz``;
+* ``frequency.nominal_resonance_hz``: the pull-out (jump-down) frequency found by stepping further down, or
+  without one in the band the stator's resonance, scaled to ``frequency.reference_temperature_c``.
 
-The motor is held near the reference temperature by forced air at that temperature. Usage:
+Re-run it whenever the motor model changes (``tests/test_driver_calibration.py`` checks the open-loop speed
+against the current model)::
 
-    .venv/bin/python scripts/calibrate_driver.py --preset usr60 --rotor 0.115 --rated 40800
+    .venv/bin/python scripts/calibrate_driver.py                     # usr60: every rotor with a calibration
+    .venv/bin/python scripts/calibrate_driver.py --rotor 0.115 --dry-run
 """
 
 import argparse
 import math
-import os
-import subprocess
+import pathlib
+import re
 import sys
-import time
 
 import numpy as np
-import rclpy
+import yaml
 
-from twm_msgs.msg import DriveCommand, ElectricalFeedback, MotorState
+from twm_driver_emu.driver import load_config
+from twm_model.physics.drive import Drive
+from twm_model.runtime import KELVIN, PARAMETERS, from_parameters
 
-
-def ns(stamp):
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
+CONFIG_DIR = pathlib.Path(__file__).resolve().parents[1] / "ros_ws/src/twm_driver_emu/twm_driver_emu/config"
+POINTS = 24  # frequencies of the speed table
+#: The dynamometer's inertia on the bench's shaft [kg m^2] (about twice the USR60 rotor's: a bare rotor
+#: squeals near no load, a Hopf instability of the contact, see README "Known limits").
+BENCH_INERTIA = 1e-5
+SETTLE_S, AVERAGE_S = 1.0, 0.3  # hold at each point, and the part of it averaged [s]
+TABLE_KEYS = ("tracking.calibration_speed_rad_s", "tracking.calibration_sensor_v",
+              "tracking.calibration_phase_shift_rad", "tracking.rated_speed_rad_s", "frequency.nominal_resonance_hz")
 
 
 class Rig:
-    def __init__(self, preset, rotor, temperature, rate):
-        rclpy.init()
-        self.node = rclpy.create_node("driver_calibration_rig", namespace="/twm")
-        self.cmd = DriveCommand(enable=False, frequency=0.0, phase_b=math.pi / 2)
-        self.pub = self.node.create_publisher(DriveCommand, "drive_command", 10)
-        self.last = {}
-        self.node.create_subscription(ElectricalFeedback, "electrical_feedback", self._on_feedback, 100)
-        self.node.create_subscription(MotorState, "motor_state", lambda m: self.last.__setitem__("state", m), 100)
-        exe = os.path.join(os.path.dirname(sys.executable), "twm_model")
-        args = [exe, "--ros-args", "-r", "__ns:=/twm", "-p", "mode:=stepping", "-p", f"preset:={preset}",
-                "-p", f'rotor:="{rotor}"', "-p", f"ambient_temperature:={temperature}", "-p", "cooling:=forced_air",
-                "-p", f"cooling_air_temperature:={temperature}", "-p", f"publish_rate:={rate}"]
-        self.proc = subprocess.Popen(args, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        self.t = -1.0
+    """The motor on the bench: a symmetric drive, and the means of speed and sensor phasor over a hold."""
 
-    def _on_feedback(self, msg):
-        self.last["feedback"] = msg
-        self.t = ns(msg.header.stamp) * 1e-9
-        self.cmd.header.stamp = msg.header.stamp
-        self.pub.publish(self.cmd)
+    def __init__(self, preset, rotor, temperature):
+        self.motor = from_parameters({"preset": preset, "rotor": rotor, "mode": "stepping",
+                                      "ambient_temperature": temperature, "cooling": "forced_air",
+                                      "cooling_air_temperature": temperature, "load_inertia": BENCH_INERTIA})
+        self.sim = self.motor.sim
 
-    def hold(self, seconds, average=0.3):
-        """Keep the present command for ``seconds``; mean (speed, sensor amp, sensor phase) of the last part."""
-        end = self.t + seconds if self.t >= 0 else seconds
-        vals = []
-        deadline = time.monotonic() + (600 if self.t >= 0 else 3600)  # the first hold may wait for a map build
-        while self.t < end - 1e-9:
-            rclpy.spin_once(self.node, timeout_sec=0.05)
-            if self.proc.poll() is not None or time.monotonic() > deadline:
-                raise RuntimeError("the model stopped")
-            if self.t >= end - average and "state" in self.last:
-                fb = self.last["feedback"]
-                vals.append((self.last["state"].speed, fb.sensor_amplitude, fb.sensor_phase))
-        v = np.array(vals) if vals else np.full((1, 3), np.nan)
-        phase = math.atan2(np.mean(np.sin(v[:, 2])), np.mean(np.cos(v[:, 2])))
-        return float(np.mean(v[:, 0])), float(np.mean(v[:, 1])), phase
-
-    def drive(self, voltage, frequency):
-        self.cmd.enable = bool(voltage > 0)
-        self.cmd.amplitude_a = self.cmd.amplitude_b = float(voltage)
-        self.cmd.frequency = float(frequency)
-
-    def close(self):
-        self.proc.terminate()
-        try:
-            self.proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            self.proc.wait()
-        self.node.destroy_node()
-        rclpy.shutdown()
+    def hold(self, voltage, frequency, seconds=SETTLE_S + AVERAGE_S, average=AVERAGE_S):
+        """Drive at ``voltage`` [V peak] and ``frequency`` [Hz] for ``seconds``; (speed [rad/s], sensor amplitude
+        [V], sensor phase [rad]) averaged over the last ``average`` seconds."""
+        self.sim.set_drive(Drive.symmetric(voltage, frequency))
+        periods = int(round(seconds * 1e9 / self.motor.period_ns))
+        keep = max(1, int(round(average * 1e9 / self.motor.period_ns)))
+        speeds, phasors = [], []
+        for k in range(periods):
+            self.sim.step(self.motor.steps_per_period)
+            if k >= periods - keep:
+                s = self.sim.snapshot()
+                speeds.append(s.speed)
+                phasors.append(s.terminals.sensor_amplitude * np.exp(1j * s.terminals.sensor_phase))
+        mean = np.mean(phasors)
+        return float(np.mean(speeds)), float(np.mean(np.abs(phasors))), float(np.angle(mean))
 
 
-def main():
+def measure(preset, rotor, temperature):
+    """The calibration of ``rotor`` on a motor at ``temperature`` [degC]: {section.key: value}."""
+    cfg = load_config(preset, rotor)
+    f_start, f_low, f_rated = cfg.frequency.start_hz, cfg.lowest_stable_hz, cfg.frequency.default_fixed_hz
+    voltage = cfg.output.voltage_peak
+    if not f_low > 0.0:
+        raise SystemExit(f"{preset} rotor {rotor}: no lowest_stable_hz in its settings, nothing to calibrate down to")
+    rig = Rig(preset, rotor, temperature)
+    rig.hold(voltage, f_start, seconds=2.0)
+    _, _, phase0 = rig.hold(voltage, f_start, seconds=0.5)
+    rows = []
+    for x in np.linspace(1.0, 0.0, POINTS):
+        f = f_low + (f_start - f_low) * x * x
+        speed, amp, phase = rig.hold(voltage, f)
+        shift = math.remainder(phase - phase0, 2.0 * math.pi)
+        rows.append((f, speed, amp, shift))
+        print(f"  f {f:8.1f} Hz  speed {speed:7.3f} rad/s  sensor {amp:7.2f} V  phase shift {shift:+.3f} rad",
+              flush=True)
+    rated, _, _ = rig.hold(voltage, f_rated)
+    # the pull-out: keep going down from the lowest stable frequency until the sensor amplitude collapses;
+    # without one down to the band's edge (the upper branch reaches the stator's own resonance), the stator's
+    # resonance where the sweep started
+    _, previous, _ = rig.hold(voltage, f_low)
+    resonance = rig.sim.snapshot().stator_resonance
+    jump, f = resonance, f_low
+    while f > cfg.frequency.band_hz[0]:
+        f -= 20.0
+        _, amp, _ = rig.hold(voltage, f, seconds=0.3, average=0.05)
+        if amp < 0.5 * previous:
+            jump = f + 20.0
+            break
+        previous = amp
+    print(f"  pull-out: {'at %.0f Hz' % jump if jump != resonance else 'none; stator resonance %.0f Hz' % jump}")
+    scale = 1.0 + cfg.frequency.temp_coeff_per_k * (temperature - cfg.frequency.reference_temperature_c)
+    by_speed = sorted(rows, key=lambda r: r[1])
+    turn = int(np.argmin([r[3] for r in rows]))  # the phase shift turns back below here
+    shifts, held = [0.0], 0.0
+    for r in by_speed:
+        if r[1] <= rows[turn][1] + 1e-12:
+            held = min(held, r[3], 0.0)
+        shifts.append(round(held, 3))
+    return {
+        "tracking.calibration_speed_rad_s": [0.0] + [round(r[1], 3) for r in by_speed],
+        "tracking.calibration_sensor_v": [0.0] + [round(r[2], 3) for r in by_speed],
+        "tracking.calibration_phase_shift_rad": shifts,
+        "tracking.rated_speed_rad_s": round(rated, 3),
+        "frequency.nominal_resonance_hz": round(jump / scale, 1),
+    }
+
+
+def _text(value):
+    """A value as YAML flow text (negative zeros written as 0)."""
+    return "[" + ", ".join(f"{v + 0.0:g}" for v in value) + "]" if isinstance(value, list) else f"{value + 0.0:g}"
+
+
+def write(path, rotor, default_rotor, values, note):
+    """Write ``values`` ({section.key: value}) into the settings file at ``path``: into the sections for the
+    default rotor, into the rotor's ``rotors:`` entry otherwise (made a block if it is an inline mapping).
+    Every other line, comments included, stays as it is; each written number is followed by ``note``."""
+    lines = path.read_text().splitlines()
+    if rotor == default_rotor:
+        for key, value in values.items():
+            section, name = key.split(".")
+            start = lines.index(f"{section}:")
+            end = next((i for i in range(start + 1, len(lines)) if re.match(r"\S", lines[i])), len(lines))
+            at = next(i for i in range(start + 1, end) if re.match(rf"  {name}:", lines[i]))
+            lines[at] = f"  {name}: {_text(value)}" + ("" if isinstance(value, list) else f"  # {note}")
+    else:
+        start = next(i for i, line in enumerate(lines) if re.match(rf'  "?{re.escape(rotor)}"?:', line))
+        entry = re.match(r'(  "?[^:"]+"?:)\s*(\{.*\})?\s*(#.*)?$', lines[start])
+        if entry and entry[2]:  # an inline mapping: make it a block
+            inline = yaml.safe_load(entry[2]) or {}
+            lines[start:start + 1] = [entry[1] + (f"  {entry[3]}" if entry[3] else "")] + [
+                f"    {k}: {_text(v)}" for k, v in inline.items()]
+        end = next((i for i in range(start + 1, len(lines)) if not lines[i].startswith("    ")), len(lines))
+        for key, value in values.items():
+            text = f"    {key}: {_text(value)}" + ("" if isinstance(value, list) else f"  # {note}")
+            at = next((i for i in range(start + 1, end) if lines[i].startswith(f"    {key}:")), None)
+            if at is None:
+                lines.insert(end, text)
+                end += 1
+            else:
+                lines[at] = text
+    path.write_text("\n".join(lines) + "\n")
+
+
+def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--preset", default="usr60")
-    ap.add_argument("--rotor", default="nom")
-    ap.add_argument("--voltage", type=float, default=150.0)
-    ap.add_argument("--start", type=float, default=44000.0, help="start frequency [Hz]")
-    ap.add_argument("--lowest", type=float, default=40600.0, help="lowest stable frequency [Hz]")
-    ap.add_argument("--rated", type=float, default=40800.0, help="rated frequency [Hz]")
-    ap.add_argument("--temperature", type=float, default=30.0, help="reference temperature [degC]")
-    ap.add_argument("--rate", type=float, default=100.0, help="model publish rate [Hz]")
-    a = ap.parse_args()
-    rig = Rig(a.preset, a.rotor, a.temperature, a.rate)
-    try:
-        rig.drive(a.voltage, a.start)
-        rig.hold(2.0)
-        _, _, phase0 = rig.hold(0.5)
-        rows = []
-        for f in np.linspace(a.start, a.lowest, 15):
-            rig.drive(a.voltage, f)
-            speed, amp, ph = rig.hold(1.5)
-            rows.append((f, speed, amp, ph - phase0))
-            print(f"f {f:8.1f} Hz  speed {speed:7.2f} rad/s  sensor {amp:7.2f} V  phase shift {ph - phase0:+.3f} rad",
-                  flush=True)
-        volts = []
-        rig.drive(a.voltage, a.rated)
-        rig.hold(1.0)
-        for v in np.linspace(a.voltage, 0.0, 7)[:-1]:  # down from the working voltage: stays on the upper branch
-            rig.drive(v, a.rated)
-            speed, amp, _ = rig.hold(1.5)
-            volts.append((float(v), speed))
-            print(f"V {v:6.1f} Vp at {a.rated:.0f} Hz  speed {speed:7.2f} rad/s  sensor {amp:7.2f} V", flush=True)
-        # pull-out: keep going down until the sensor amplitude collapses
-        rig.drive(a.voltage, a.lowest)
-        _, amp_prev, _ = rig.hold(1.0)
-        jump = math.nan
-        f = a.lowest
-        while f > a.lowest - 4000.0:
-            f -= 20.0
-            rig.drive(a.voltage, f)
-            _, amp, _ = rig.hold(0.3, average=0.05)
-            if amp < 0.5 * amp_prev:
-                jump = f + 20.0
-                break
-            amp_prev = amp
-        print(f"pull-out below {jump:.0f} Hz")
-        speeds = [0.0] + [r[1] for r in rows]
-        order = np.argsort(speeds)
-        print("calibration_speed_rad_s:", [round(float(np.array(speeds)[i]), 2) for i in order])
-        print("calibration_sensor_v:", [round(float(x), 2) for x in np.array([0.0] + [r[2] for r in rows])[order]])
-        print("speed vs voltage at the rated frequency:", [(round(v, 1), round(s, 2)) for v, s in volts])
-        print("phase shift vs frequency:", [(round(r[0]), round(r[3], 3)) for r in rows])
-        # phase-lock table: the monotonic part of the phase shift (it turns back near resonance)
-        turn = int(np.argmin([r[3] for r in rows]))
-        mono = [(0.0, 0.0)] + [(r[1], min(r[3], 0.0)) for r in rows[: turn + 1]]
-        print("calibration_phase_shift_rad (speeds up to", round(rows[turn][1], 2), "rad/s):",
-              [round(float(x[1]), 3) for x in mono])
-        print(f"nominal_resonance_hz: {jump:.0f}")
-    finally:
-        rig.close()
+    ap.add_argument("--rotor", action="append", help="rotor to calibrate (repeat; default: the file's default "
+                    "rotor and every rotor the file has a calibration for)")
+    ap.add_argument("--temperature", type=float, default=PARAMETERS["ambient_temperature"][0],
+                    help="ambient and cooling air [degC] (default: the model's default ambient: a cold motor)")
+    ap.add_argument("--dry-run", action="store_true", help="print, do not write the settings file")
+    a = ap.parse_args(argv)
+    path = CONFIG_DIR / f"{a.preset}.yaml"
+    data = yaml.safe_load(path.read_text())
+    default_rotor = str(data["default_rotor"])
+    rotors = a.rotor or [default_rotor] + [str(r) for r, v in (data.get("rotors") or {}).items()
+                                           if str(r) != default_rotor and set(v or {}) & set(TABLE_KEYS)]
+    note = f"model: scripts/calibrate_driver.py, {a.temperature:g} degC"
+    for rotor in rotors:
+        print(f"{a.preset} rotor {rotor}, cold motor at {a.temperature:g} degC ({a.temperature + KELVIN:.2f} K):")
+        values = measure(a.preset, rotor, a.temperature)
+        for key, value in values.items():
+            print(f"  {key}: {_text(value)}")
+        if not a.dry_run:
+            write(path, rotor, default_rotor, values, note)
+            load_config(a.preset, rotor)  # the file still loads and validates
+            print(f"  written into {path}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

@@ -11,7 +11,7 @@ sensor_electrode: true
 
 # Rotor-specific settings: the lowest stable frequency at 150 Vp and 30 degC (contact instability, "squeal",
 # thesis 4.1; the same values as the motor preset's lowest_stable_hz) and calibration overrides (model:
-# scripts/calibrate_driver.py --preset usr60 --rotor <rotor>).
+# scripts/calibrate_driver.py --preset usr60 --rotor <rotor> writes them).
 default_rotor: nom
 rotors:
   nom: {lowest_stable_hz: 40600.0}       # "could only be driven down as far as 40.6kHz" (4.1)
@@ -19,11 +19,11 @@ rotors:
   "0.105": {lowest_stable_hz: 40100.0}   # "would not run below 40.1kHz" (4.1)
   "0.115":                               # "could be driven stably at 40.5kHz" (4.1); Figure 3.41's rotor
     lowest_stable_hz: 40500.0
-    frequency.nominal_resonance_hz: 39560.0
-    tracking.calibration_speed_rad_s: [0.0, 0.67, 1.05, 1.74, 2.32, 3.2, 4.56, 6.68, 10.07, 15.77, 21.15, 24.64, 28.2, 32.63]
-    tracking.calibration_sensor_v: [0.0, 10.29, 12.3, 15.27, 17.39, 20.22, 24.16, 29.92, 38.88, 53.95, 70.16, 82.92, 97.55, 116.57]
-    tracking.calibration_phase_shift_rad: [0.0, 0.0, 0.0, 0.0, -0.004, -0.011, -0.025, -0.052, -0.102, -0.2, -0.263, -0.263, -0.263, -0.263]
-    tracking.rated_speed_rad_s: 28.2     # at 40.75 kHz
+    frequency.nominal_resonance_hz: 39091.2  # model: scripts/calibrate_driver.py, 22 degC
+    tracking.calibration_speed_rad_s: [0, 0.546, 0.702, 0.905, 1.18, 1.557, 2.075, 2.803, 3.842, 5.342, 7.527, 10.619, 14.922, 20.566, 24.343, 26.498, 28.333, 30.066, 31.457, 32.558, 33.681, 34.659, 35.401, 35.843, 35.943]
+    tracking.calibration_sensor_v: [0, 8.688, 9.627, 10.732, 12.04, 13.605, 15.512, 17.868, 20.854, 24.754, 29.976, 37.084, 46.995, 60.481, 70.305, 77.409, 83.671, 89.779, 95.347, 100.213, 104.691, 108.471, 111.324, 113.063, 113.564]
+    tracking.calibration_phase_shift_rad: [0, 0, 0, -0.002, -0.004, -0.005, -0.009, -0.014, -0.023, -0.039, -0.066, -0.109, -0.179, -0.281, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322]
+    tracking.rated_speed_rad_s: 29.794  # model: scripts/calibrate_driver.py, 22 degC
   "0.125": {}
   "0.135": {}
 
@@ -34,7 +34,7 @@ frequency:
   slew_hz_per_s: 4000.0            # judgement: the VCO's rate limit for the tracking loops
   temp_coeff_per_k: -4.0e-4        # thesis 5.3.2: stator -0.4 % per 10 K (compensation of floor/estimate)
   reference_temperature_c: 30.0    # thesis: the motors were characterised at 30 degC
-  nominal_resonance_hz: 39600.0    # model: pull-out (jump-down) frequency at 150 Vp, 30 degC, no load
+  nominal_resonance_hz: 39090.8  # model: scripts/calibrate_driver.py, 22 degC
   floor_margin_hz: 150.0           # judgement
   default_fixed_hz: 40800.0        # judgement: the rated operating frequency
 
@@ -62,13 +62,14 @@ supply:
   undervoltage_release_fraction: 0.6
 
 tracking:
-  # model (scripts/calibrate_driver.py): no-load speed against sensor amplitude and against the sensor phase
-  # shift from its 44 kHz value, 150 Vp, 30 degC, 44 -> 40.6 kHz. The phase shift turns back below ~41.3 kHz:
-  # phase lock cannot go faster than ~20 rad/s (its table is flat there).
-  calibration_speed_rad_s: [0.0, 0.66, 1.01, 1.67, 2.21, 3.01, 4.23, 6.09, 9.01, 13.8, 19.86, 23.52, 26.91, 30.8]
-  calibration_sensor_v: [0.0, 10.18, 12.08, 14.86, 16.83, 19.43, 22.99, 28.08, 35.84, 48.5, 65.83, 78.2, 91.53, 107.79]
-  calibration_phase_shift_rad: [0.0, 0.0, 0.0, 0.0, -0.003, -0.01, -0.024, -0.049, -0.096, -0.186, -0.292, -0.292, -0.292, -0.292]
-  rated_speed_rad_s: 26.91         # model: no-load speed at the rated frequency 40.84 kHz
+  # model (scripts/calibrate_driver.py rewrites these): no-load speed against sensor amplitude and against the
+  # sensor phase shift from its start-frequency value, at the working voltage on a cold motor, from the start
+  # frequency down to the lowest stable one. The phase shift turns back near resonance: phase lock cannot go
+  # faster than where its table turns flat.
+  calibration_speed_rad_s: [0, 0.535, 0.684, 0.878, 1.137, 1.489, 1.968, 2.631, 3.569, 4.914, 6.834, 9.54, 13.172, 17.973, 22.987, 25.333, 27.017, 28.648, 30.09, 31.305, 32.176, 32.841, 33.371, 33.708, 33.785]
+  calibration_sensor_v: [0, 8.619, 9.519, 10.572, 11.812, 13.282, 15.051, 17.22, 19.941, 23.46, 28.073, 34.229, 42.613, 53.988, 66.114, 73.325, 79.062, 84.611, 89.67, 94.223, 98.019, 101.034, 103.31, 104.718, 105.128]
+  calibration_phase_shift_rad: [0, 0, 0, -0.001, -0.003, -0.004, -0.007, -0.012, -0.02, -0.035, -0.06, -0.1, -0.165, -0.259, -0.35, -0.363, -0.363, -0.363, -0.363, -0.363, -0.363, -0.363, -0.363, -0.363, -0.363]
+  rated_speed_rad_s: 30.074  # model: scripts/calibrate_driver.py, 22 degC
   stop_below_rad_s: 0.05
   amplitude_gain_hz_per_s: 3000.0
   sweep_done_fraction: 1.0
@@ -104,6 +105,11 @@ protection:
   sensor_open_time_s: 0.05
   sensor_open_noise_v: 0.02
   noise_warn_fraction: 0.03
+  vibration_limit_ratio: 1.5
+  vibration_limit_time_s: 0.03
+  instability_current_fraction: 0.02
+  instability_time_s: 0.2
+  instability_margin_hz: 100.0
   phase_loss_ratio: 0.3
   phase_loss_time_s: 0.05
   min_check_voltage_fraction: 0.3
