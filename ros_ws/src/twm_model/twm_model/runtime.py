@@ -42,7 +42,8 @@ PARAMETERS = {
     "physics_rate": (1000.0, "physics steps per second [Hz]"),
     "publish_rate": (100.0, "output rate [Hz]"),
     "joint_name": ("twm_shaft", "JointState joint name"),
-    "command_timeout": (0.5, "drive off after this long without a command [s]; 0 disables"),
+    "command_timeout": (2.0, "drive off after this long without a command [s] (a peer may pause for up to 1 s "
+                        "under load); 0 disables"),
     "mode": ("realtime", "'realtime' or 'stepping'"),
     "step_sync": (True, "stepping: wait for a DriveCommand stamped at the current time"),
     "step_sync_timeout": (10.0, "stepping: wall-clock wait [s]"),
