@@ -403,3 +403,103 @@ def test_same_inputs_same_drive_commands(wire_factory):
     common = sorted(set(a) & set(b))  # this process may miss a graph's first messages (discovery)
     assert len(common) > 390 and common[0] <= 0.05
     assert [a[t] for t in common] == [b[t] for t in common]
+
+
+# -- fidelity regressions: loads, restarts, squeal, false alarms ----------------------------------------------
+
+#: The dynamometer's inertia on the shaft of scripts/calibrate_driver.py's bench [kg m^2].
+BENCH_INERTIA = 1e-5
+
+
+def state_codes():
+    """DriverStatus's state constants: name in lower case -> value."""
+    return {n.removeprefix("STATE_").lower(): getattr(DriverStatus, n) for n in dir(DriverStatus) if n.startswith("STATE_")}
+
+
+@pytest.mark.parametrize("load", [0.3, 0.5])
+def test_a_load_the_drive_cannot_carry_stops_the_rotor_instead_of_running_it_away(load):
+    """10 rad/s, then a constant load below the friction torque (0.7 N m) that the drive at that speed cannot
+    carry: the contact instability near stall (the backward wave) sets in; the motor stalls or is back-driven
+    slowly, or the driver stops it (the stator vibrating beyond its drive), and unpowered the shaft is held.
+    It used to run away unpowered: -41,550 rad/s and a stator at 32,120 degC within 3 s."""
+    g = Session({"rotor": "nom", "ambient_temperature": 22.0}, {"rotor": "nom"})
+    enable(g, speed=10.0)
+    g.run(6.0, actions=[(3.0, lambda g: g.set_load(constant_torque=load))])
+    series = g.series()
+    end = window(series, 5.5, 6.0)
+    assert all(abs(s.state.speed) < 5.0 for s in end)  # stalled, creeping back, or held
+    assert max(s.state.stator_temperature for s in series) < series[0].state.stator_temperature + 1.0
+    if any(s.status.state == DriverStatus.STATE_FAULT for s in series):
+        assert all(s.state.speed == 0.0 for s in end)  # switched off: held by static friction
+    print(f"  load {load} N m: speed {min(s.state.speed for s in series):.1f} .. {series[-1].state.speed:.2f} rad/s, "
+          f"faults {sorted({f for s in series for f in s.status.active_faults})}")
+
+
+def test_starting_in_the_other_direction_after_a_disable_tracks_every_time(graph_factory):
+    """Run one way, disable, enable the other way, five times: every start tracks without a fault (the phase
+    used to slew through zero with the output rising: a standing wave, a false sensor_disconnected)."""
+    g = graph_factory()
+    t, direction = 0.0, 1
+    for _ in range(5):
+        g.set_command(enable=True, direction=direction, speed_setpoint=8.0, tracking_mode=AH,
+                      speed_mode=DriverCommand.SPEED_OPEN_LOOP)
+        g.run(t + 4.0)
+        g.set_command(enable=False)
+        g.run(t + 4.5)
+        window_ = g.series(t, t + 4.0)
+        assert window_[-1].status.state == DriverStatus.STATE_TRACKING
+        assert window_[-1].state.speed * direction > 1.0
+        assert not any(s.status.fault_flags for s in window_)
+        t, direction = t + 4.5, -direction
+
+
+def test_every_state_reported_is_defined_in_driver_status(graph_factory):
+    """Idle (a zero setpoint) is DriverStatus.STATE_IDLE; every (state, state_name) pair is a constant's."""
+    g = graph_factory()
+    enable(g, speed=8.0)
+    g.run(8.0, actions=[(4.0, lambda g: g.set_command(speed_setpoint=0.0)),
+                        (6.0, lambda g: g.set_command(enable=False))])
+    series = g.series()
+    codes = state_codes()
+    assert all(codes.get(s.status.state_name) == s.status.state for s in series)
+    assert window(series, 5.0, 5.9)[-1].status.state == DriverStatus.STATE_IDLE
+
+
+def test_a_bare_rotor_squeals_near_no_load_and_the_driver_stays_above_it():
+    """The USR60's bare rotor at no load near 20 rad/s: the operating point is unstable (a Hopf bifurcation
+    of the contact, README "Known limits"); the driver sees the phase currents fluctuate, raises its floor
+    above the squeal and the speed settles there. No sensor_noisy: it is the vibration, not the sensor (the
+    demo's speed used to chatter 20-24 rad/s with input power -2..12 W and sensor_noisy)."""
+    g = Session({"rotor": "nom", "ambient_temperature": 22.0}, {"rotor": "nom"})
+    enable(g, speed=20.0)
+    g.run(8.0)
+    series = g.series()
+    notes = [d["message"] for _, d in g.diagnostics if d["name"].startswith("twm_driver")]
+    assert any("contact instability" in m for m in notes)
+    assert not any(s.status.fault_flags & DriverStatus.FAULT_SENSOR_NOISY for s in series)
+    late = [s.state.speed for s in window(series, 7.0, 8.0)]
+    assert (max(late) - min(late)) < 0.005 * statistics.fmean(late)
+    assert all(s.feedback.input_power >= 0.0 for s in series)
+
+
+def test_speed_steps_with_the_bench_inertia_settle_without_false_alarms():
+    """The demo's speed steps with the bench's inertia on the shaft: every speed settles (ripple below 0.5 %)
+    and nothing is flagged: no sensor_noisy without noise, no squeal."""
+    g = Session({"rotor": "nom", "ambient_temperature": 22.0, "load_inertia": BENCH_INERTIA}, {"rotor": "nom"})
+    enable(g, speed=8.0)
+    steps = [(4.0, 15.0), (7.0, 20.0), (10.0, 25.0), (13.0, 5.0), (16.0, 30.0)]
+    g.run(19.0, actions=[(t, lambda g, v=v: g.set_command(speed_setpoint=v)) for t, v in steps])
+    series = g.series()
+    assert not any(s.status.fault_flags for s in series)
+    assert not any("contact instability" in d["message"] for _, d in g.diagnostics)
+    for t, _ in steps:
+        late = [s.state.speed for s in window(series, t - 0.5, t - 0.01)]
+        assert (max(late) - min(late)) < 0.005 * statistics.fmean(late), t
+
+
+def test_the_model_reports_no_command_timeout_while_the_driver_sends_disabled_commands(graph_factory):
+    g = graph_factory()
+    enable(g, speed=8.0)
+    g.run(8.0, actions=[(3.0, lambda g: g.set_command(enable=False))])
+    model = [d["message"] for t, d in g.diagnostics if d["name"].startswith("twm_model") and t > 3.0]
+    assert model and not any("timed out" in m for m in model)
