@@ -305,7 +305,7 @@ def test_the_default_step_follows_the_ode_through_a_limit_cycle(usr60):
         sim = _simulator(usr60, dt=dt)
         sim.set_drive(Drive.symmetric(150.0, 41300.0))
         speeds = []
-        for k in range(200):
+        for _ in range(200):
             sim.step(int(round(0.01 / dt)))
             speeds.append(sim.snapshot().speed)
         late = np.array(speeds[100:])
