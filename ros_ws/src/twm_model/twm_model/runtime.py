@@ -14,6 +14,7 @@ taken and returned here; the in-process engine (``twm_tools.engine``) calls the 
 the same states on the graph and in one process.
 """
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -131,7 +132,7 @@ def from_parameters(params, progress=None):
     if reason:
         raise ValueError(reason)
     preset = load_preset(p["preset"], p["rotor"] or None)
-    table = opmap.load_or_build(p["preset"], preset.rotor.key, ideal=p["ideal_wave"], progress=progress)
+    table = _operating_map(p["preset"], preset.rotor.key, p["ideal_wave"], progress)
     sim = MotorSimulator(table, load_parameters(preset), dt=1.0 / p["physics_rate"],
                          ambient=p["ambient_temperature"] + KELVIN, forced_air=p["cooling"] == "forced_air",
                          air_temperature=p["cooling_air_temperature"] + KELVIN)
@@ -139,6 +140,12 @@ def from_parameters(params, progress=None):
                            mode=p["mode"], band=preset.drive_band, command_timeout=p["command_timeout"], preset=preset)
     runtime.set_load(**{field: p[name] for name, field in LOAD_PARAMETERS.items()})
     return runtime
+
+
+@functools.lru_cache(maxsize=8)
+def _operating_map(preset, rotor, ideal, progress):
+    """The operating-point map (:func:`opmap.load_or_build`), read once per process (it is not modified)."""
+    return opmap.load_or_build(preset, rotor, ideal=ideal, progress=progress)
 
 
 class MotorRuntime:
