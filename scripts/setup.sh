@@ -297,7 +297,7 @@ mods = [
     "rclpy", "rclpy.serialization", "twm_msgs.msg", "twm_msgs.srv", "std_msgs.msg", "std_srvs.srv",
     "sensor_msgs.msg", "diagnostic_msgs.msg", "rosgraph_msgs.msg", "builtin_interfaces.msg",
     "numpy", "scipy", "numba", "matplotlib", "yaml", "tqdm", "mcap", "mcap_ros2", "rosbags", "rerun",
-    "twm_model", "twm_driver_emu", "twm_tools.cli",
+    "twm_interface", "twm_model", "twm_driver_emu", "twm_tools.cli",
 ]
 for m in mods:
     importlib.import_module(m)
@@ -307,7 +307,7 @@ from rclpy.type_support import check_for_type_support  # noqa: E402
 check_for_type_support(DriveCommand)
 from ament_index_python.packages import get_package_share_directory  # noqa: E402
 
-for pkg in ("twm_msgs", "twm_model", "twm_driver_emu", "twm_tools"):
+for pkg in ("twm_msgs", "twm_interface", "twm_model", "twm_driver_emu", "twm_tools"):
     get_package_share_directory(pkg)
 PY
     die "the venv is set up but does not import; see the traceback above." "Try: TWM_SETUP_FORCE=1 make setup"

@@ -41,7 +41,7 @@ ROSDEP_KEYS = {
 # ROS packages whose import name is the package name
 ROS_PACKAGES = {
     "rclpy", "std_msgs", "std_srvs", "sensor_msgs", "diagnostic_msgs", "rosgraph_msgs", "builtin_interfaces",
-    "ament_index_python", "twm_msgs", "twm_model", "twm_driver_emu", "twm_tools",
+    "ament_index_python", "twm_msgs", "twm_interface", "twm_model", "twm_driver_emu", "twm_tools",
 }  # fmt: skip
 IMPLICIT = {"setuptools"}  # ament_python builds with setuptools; every ROS Python install has it
 
@@ -120,7 +120,7 @@ def test_declared_ros_dependencies_exist_in_this_install(pkg):
             pytest.fail(f"{pkg} depends on {dep.name}, which is not installed in this environment")
 
 
-PURE_CORES = [("twm_model", "physics"), ("twm_driver_emu", "driver")]
+PURE_CORES = [("twm_model", "physics"), ("twm_driver_emu", "driver"), ("twm_interface", "")]
 
 
 @pytest.mark.parametrize(("pkg", "sub"), PURE_CORES)
