@@ -208,9 +208,19 @@ def test_joint_state_velocity_is_the_derivative_of_position(graph):
     assert vel[-1] > 1.0
 
 
-def test_ctrl_c_stops_a_stepping_run_cleanly(graph):
-    """SIGINT while the stepping loop publishes: exit status 0, no traceback."""
-    graph.start(step_sync=False, duration=1000.0)
-    graph.spin_until(lambda: graph.sim_time() >= 0.5)
-    graph.procs[-1].send_signal(signal.SIGINT)
-    assert graph.procs[-1].wait(20) == 0
+def test_ctrl_c_stops_a_stepping_model_cleanly_every_time(graph):
+    """SIGINT (once, or twice in a row) while the time loop publishes and the executor's thread takes this
+    peer's commands: exit status 0 and no traceback, fifteen times over (the stop used to crash, or end in a
+    KeyboardInterrupt traceback, about one time in ten)."""
+    graph.command = _command()
+    for k in range(15):
+        joint = f"shaft{k}"  # this process's outputs, not a late one of the last
+        graph.start(duration=1000.0, joint_name=joint)
+        seen = lambda joint=joint: [j for j in graph.joints if j.name == [joint]]  # noqa: E731
+        graph.spin_until(lambda: len(seen()) > 3 * (k % 5))  # stop at different points of the run
+        proc = graph.graph.procs[-1]
+        if k % 3 == 0:  # Ctrl-C twice
+            proc.proc.send_signal(signal.SIGINT)
+        code = proc.stop(timeout=20.0)  # SIGINT
+        log = proc.log_path.read_text()
+        assert code == 0 and "Traceback" not in log and "Fatal Python error" not in log, (k, code, proc.tail())

@@ -5,6 +5,7 @@ ROS-free) and :mod:`twm_model.outputs` (what each output field holds): it declar
 messages to SI values and back, and owns the threads and timers. Messages are converted here and nowhere else.
 """
 
+import signal
 import sys
 import threading
 import time
@@ -19,7 +20,7 @@ from rclpy.duration import Duration
 from rclpy.event_handler import PublisherEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.signals import SignalHandlerOptions, install_signal_handlers
+from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, Temperature
 from std_msgs.msg import Float64
@@ -327,53 +328,70 @@ class MotorModelNode(Node):
 
 
 def main(argv=None):
-    """Console script ``twm_model``."""
-    # Python's own SIGINT handling while the map may be built (minutes): Ctrl-C stops the build; rclpy's
-    # handlers (a clean shutdown of the spinning node) from then on
+    """Console script ``twm_model``.
+
+    SIGINT and SIGTERM raise KeyboardInterrupt in the main thread (Python's handling: rclpy's handler shuts
+    the context down from its own thread, while the time loop or the executor may be inside rcl). The main
+    thread then stops, in order: the executor's thread (it spins in short waits, so it sees the stop within
+    0.1 s), the executor, the node, ROS. (``Executor.shutdown`` does not wait for a thread still spinning: it
+    destroys the guard condition that thread is waiting on.)
+    """
+    # also while the map may be built (minutes): Ctrl-C stops the build
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, _interrupt)
+    node = executor = spinner = None
+    stop = threading.Event()
+    code = 0
     try:
         node = MotorModelNode()
-    except (PresetError, ValueError, FileNotFoundError) as exc:
-        print(f"twm_model: {exc}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    except KeyboardInterrupt:
-        rclpy.try_shutdown()
-        return 130
-    install_signal_handlers(SignalHandlerOptions.ALL)
-    executor = rclpy.executors.SingleThreadedExecutor()
-    executor.add_node(node)
-    spinner = None
-    try:
+        executor = rclpy.executors.SingleThreadedExecutor()
+        executor.add_node(node)
         if node.mode == "stepping" or node.paced:  # callbacks in a thread, the time loop here
-            spinner = threading.Thread(target=_spin, args=(executor,), daemon=True)
+            spinner = threading.Thread(target=_spin, args=(executor, stop), daemon=True)
             spinner.start()
             if node.mode == "stepping":
                 node.run_stepping()
             else:
                 node.run_paced()
         else:
-            executor.spin()
-    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
-        pass
-    except Exception:
-        if rclpy.ok():
+            _spin(executor, stop)
+    except (PresetError, ValueError, FileNotFoundError) as exc:
+        if node is not None:
             raise
-        # SIGINT/SIGTERM shut the context down while the time loop was publishing: a clean stop
+        print(f"twm_model: {exc}", file=sys.stderr)
+        code = 2
+    except KeyboardInterrupt:
+        code = 0 if node is not None else 130
     finally:
-        executor.shutdown()
+        _ignore_signals()
+        stop.set()
         if spinner is not None:
-            spinner.join(5.0)
-        node.destroy_node()
+            spinner.join()
+        if executor is not None:
+            executor.shutdown()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return code
 
 
-def _spin(executor):
-    try:
-        executor.spin()
-    except rclpy.executors.ExternalShutdownException:  # SIGINT/SIGTERM: the stepping loop ends too
-        pass
+def _ignore_signals():
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
+
+
+def _interrupt(signum, frame):
+    """SIGINT, SIGTERM: KeyboardInterrupt in the main thread, once; later signals must not cut the clean-up
+    short."""
+    _ignore_signals()
+    raise KeyboardInterrupt
+
+
+def _spin(executor, stop):
+    """Run the executor's callbacks until ``stop`` is set (checked every 0.1 s)."""
+    while not stop.is_set():
+        executor.spin_once(timeout_sec=0.1)
 
 
 if __name__ == "__main__":
