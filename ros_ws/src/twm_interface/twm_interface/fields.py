@@ -13,8 +13,9 @@ import difflib
 import math
 from dataclasses import dataclass, replace
 
-#: Kinds of value: a float, an integer, a bool, a string, a list of floats.
-KINDS = ("float", "int", "bool", "str", "floats")
+#: Kinds of value: a float, an integer, a bool, a string, a list of floats; a mapping or a list whose content
+#: the caller checks (a section of a file).
+KINDS = ("float", "int", "bool", "str", "floats", "map", "list")
 
 
 _NO_VALUE = object()
@@ -44,7 +45,7 @@ def value_text(value):
 
 
 def _num(x):
-    return f"{x:g}"
+    return str(int(x)) if float(x).is_integer() and abs(x) < 1e16 else f"{x:g}"
 
 
 def did_you_mean(name, known):
@@ -119,13 +120,24 @@ class Field:
         """What the field accepts, e.g. ``[0, 400] V``, ``> 0 s``, ``one of natural, forced_air``."""
         if self.kind == "bool":
             return "true or false"
+        if self.kind in ("map", "list"):
+            return "a mapping" if self.kind == "map" else "a list"
         if self.choices:
             return "one of " + ", ".join(str(c) for c in self.choices)
         if self.kind == "str":
             return "a string"
+        text = self._range()
+        if self.kind == "floats":
+            text = f"list of >= {self.min_items} numbers, each {text}" if self.min_items else f"list of numbers, each {text}"
+        return text
+
+    def _range(self):
+        """The allowed numbers as text (of each element, for a list)."""
         unit = f" {self.unit}" if self.unit else ""
         lo, hi = self.low, self.high
-        if lo is not None and hi is not None:
+        if lo is not None and lo == hi:
+            text = f"only {_num(lo)}{unit}"
+        elif lo is not None and hi is not None:
             text = f"{'(' if self.low_open else '['}{_num(lo)}, {_num(hi)}{')' if self.high_open else ']'}{unit}"
         elif lo is not None:
             text = f"{'>' if self.low_open else '>='} {_num(lo)}{unit}"
@@ -135,8 +147,6 @@ class Field:
             text = f"finite{unit and ' [' + self.unit + ']'}"
         if self.kind == "int":
             text = "integer " + text
-        if self.kind == "floats":
-            text = f"list of >= {self.min_items} numbers, each {text}" if self.min_items else f"list of numbers, each {text}"
         if self.also:
             text = " or ".join(_num(a) for a in self.also) + " or " + text
         if self.nan:
@@ -152,6 +162,10 @@ class Field:
             if not isinstance(value, bool):
                 raise Refused(where, value, "must be true or false")
             return value
+        if kind in ("map", "list"):
+            if not isinstance(value, dict if kind == "map" else list):
+                raise Refused(where, value, f"must be {self.allowed()}")
+            return value
         if kind == "str":
             if not isinstance(value, str):
                 raise Refused(where, value, "must be a string")
@@ -163,19 +177,19 @@ class Field:
                 raise Refused(where, value, f"must be a {self.allowed()}")
             if len(value) < self.min_items:
                 raise Refused(where, value, f"must be a {self.allowed()}")
-            return tuple(self._number(v, f"{where}[{i}]") for i, v in enumerate(value))
-        return self._number(value, where)
+            return tuple(self._number(v, f"{where}[{i}]", self._range()) for i, v in enumerate(value))
+        return self._number(value, where, self.allowed())
 
-    def _number(self, value, where):
+    def _number(self, value, where, allowed):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise Refused(where, value, f"must be a number, {self.allowed()}")
+            raise Refused(where, value, f"must be a number, {allowed}")
         if self.kind == "int":
             if isinstance(value, float) and not value.is_integer():
-                raise Refused(where, value, f"must be an {self.allowed()}")
+                raise Refused(where, value, f"must be an {allowed}")
             value = int(value)
             if self.choices:
                 if value not in self.choices:
-                    raise Refused(where, value, self.allowed())
+                    raise Refused(where, value, allowed)
                 return value
         else:
             value = float(value)
@@ -184,11 +198,11 @@ class Field:
         if value in self.also:
             return value
         if not math.isfinite(value):
-            raise Refused(where, value, f"must be finite, {self.allowed()}")
+            raise Refused(where, value, f"must be finite, {allowed}")
         lo, hi = self.low, self.high
         if ((lo is not None and (value < lo or (self.low_open and value == lo)))
                 or (hi is not None and (value > hi or (self.high_open and value == hi)))):
-            raise Refused(where, value, f"outside {self.allowed()}")
+            raise Refused(where, value, f"outside {allowed}")
         return value
 
 
