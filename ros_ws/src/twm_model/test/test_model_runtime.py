@@ -48,11 +48,13 @@ def test_a_rejected_command_keeps_the_drive_counts_and_still_answers_the_lockste
     rt.command(0, 0, **ON)
     rt.advance(0)
     reason = rt.command(10 * MS, 0, **dict(ON, frequency=10e3))
-    assert "frequency" in reason and rt.counters["rejected"] == 1 and rt.latest_stamp_ns == 10 * MS
+    assert reason == "drive_command: DriveCommand.frequency = 10000: outside [38500, 45000] Hz"
+    assert rt.inputs.refused["drive_command"] == 1 and rt.latest_stamp_ns == 10 * MS
     rt.advance(10 * MS)
     assert rt.sim.drive.frequency == 40.8e3
     diag = rt.event_diagnostic(10 * MS, force=True)
-    assert diag.level == WARN and "rejected" in diag.message and diag.values["rejected_commands"] == "1"
+    assert diag.level == WARN and "refused" in diag.message and diag.values["drive_command_refused"] == "1"
+    assert diag.values["last_refusal"] == reason
 
 
 def test_without_commands_the_output_goes_off_after_the_timeout(stepping):
@@ -80,11 +82,14 @@ def test_real_time_catches_up_with_the_clock_but_not_after_a_stall(stepping):
 
 
 def test_parameters_are_checked_and_unknown_ones_refused():
-    assert check_parameters({"cooling": "liquid"}) == "cooling must be 'natural' or 'forced_air'"
-    assert check_parameters({"load_viscous": -1.0}) == "load_viscous must be >= 0"
-    assert check_parameters({"ambient_temperature": math.inf}) == "ambient_temperature must be finite"
+    assert check_parameters({"cooling": "liquid"}) == \
+        "twm_model.cooling = 'liquid': one of natural, forced_air"
+    assert check_parameters({"load_viscous": -1.0}) == \
+        "twm_model.load_viscous = -1: outside [0, 100] N m s/rad"
+    assert check_parameters({"ambient_temperature": math.inf}).startswith("twm_model.ambient_temperature = inf")
     assert check_parameters({"publish_rate": 50.0}) == "publish_rate is fixed at start-up"
-    with pytest.raises(ValueError, match="ambiant_temperature"):
+    assert check_parameters({"step_sync": False}).startswith("step_sync is read once at start-up")
+    with pytest.raises(ValueError, match=r"ambiant_temperature: unknown \(did you mean 'ambient_temperature'"):
         from_parameters({"ambiant_temperature": 30.0})
     with pytest.raises(ValueError, match="frequency"):
         drive_from_command(True, 150.0, 150.0, 1e6, 0.0, (30e3, 50e3))

@@ -25,12 +25,14 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, Temperature
 from std_msgs.msg import Float64
 
+from twm_interface import Refused, publisher_id, sequence_number
 from twm_msgs.msg import DriveCommand, ElectricalFeedback, MotorState
 from twm_msgs.srv import Reset, SetLoad
 
-from . import outputs
+from . import interface, outputs
+from .interface import LOAD_PARAMETERS
 from .physics.structure.presets import PresetError
-from .runtime import LOAD_PARAMETERS, PARAMETERS, check_parameters, from_parameters
+from .runtime import from_parameters
 
 
 class TakenByTheNode(CallbackGroup):
@@ -66,8 +68,8 @@ class MotorModelNode(Node):
 
     def __init__(self, **kwargs):
         super().__init__("twm_model", **kwargs)
-        for name, (default, text) in PARAMETERS.items():
-            self.declare_parameter(name, default, ParameterDescriptor(description=text))
+        for f in interface.PARAMETERS:
+            self.declare_parameter(f.name, f.default, ParameterDescriptor(description=f"{f.text} ({f.allowed()})"))
         self._warned = {}
         p = self.get_parameter
         self.mode = p("mode").value
@@ -75,7 +77,8 @@ class MotorModelNode(Node):
         self.get_logger().info(f"loading the operating-point map of {preset} rotor {p('rotor').value or '(default)'}"
                                " (built from the full model on first use, cached afterwards)")
         started = time.monotonic()
-        self.runtime = from_parameters({name: p(name).value for name in PARAMETERS}, progress=self._map_progress)
+        self.runtime = from_parameters({f.name: p(f.name).value for f in interface.PARAMETERS},
+                                       progress=self._map_progress)
         self.get_logger().info(f"map ready in {time.monotonic() - started:.1f} s")
         self.preset = self.runtime.preset
         self.period = self.runtime.period_ns * 1e-9
@@ -108,6 +111,7 @@ class MotorModelNode(Node):
         self.add_on_set_parameters_callback(self._on_parameters)
 
         self._last_diagnostic = None  # (stamp ns, DiagnosticArray) last published
+        self._mirroring = False  # SetLoad is setting the load_* parameters it has applied
         self._lock = threading.RLock()
         self._sync = threading.Condition(self._lock)
         self.sim_ns = 0  # stepping: the time reached
@@ -120,10 +124,6 @@ class MotorModelNode(Node):
             self.paced = not self.get_parameter("use_sim_time").value
             if not self.paced:
                 self.create_timer(self.period, self._tick)
-
-    @property
-    def sim(self):
-        return self.runtime.sim
 
     @property
     def counters(self):
@@ -144,32 +144,45 @@ class MotorModelNode(Node):
     def _now_ns(self):
         return self.get_clock().now().nanoseconds
 
-    def _on_command(self, msg):
+    def _on_command(self, msg, info):
         with self._sync:
-            rejected = self.runtime.command(_stamp_to_ns(msg.header.stamp), self._now_ns(), msg.enable,
-                                            msg.amplitude_a, msg.amplitude_b, msg.frequency, msg.phase_b)
-            if rejected:
-                self._warn(f"DriveCommand rejected, keeping the previous drive: {rejected}")
-                self._publish_diagnostic(self._event_ns(), force=True)
+            self.runtime.inputs.sequence("drive_command", publisher_id(info), sequence_number(info))
+            harmonics = {name: getattr(msg, name) for name in
+                         ("harmonic_orders", "harmonic_amplitude_a", "harmonic_phase_a", "harmonic_amplitude_b",
+                          "harmonic_phase_b")} if len(msg.harmonic_orders) or len(msg.harmonic_amplitude_a) else None
+            refused = self.runtime.command(_stamp_to_ns(msg.header.stamp), self._now_ns(), msg.enable,
+                                           msg.amplitude_a, msg.amplitude_b, msg.frequency, msg.phase_b, harmonics)
+            if refused:
+                self._refused(refused)
             self._sync.notify_all()
 
     def _take_commands(self):
         """Real time: run :meth:`_on_command` on each DriveCommand received since the last period (the
-        subscription's history, 10, bounds how many; the last one decides the drive)."""
+        subscription's history, 10, bounds how many: the ones it dropped are counted lost; the last one
+        decides the drive)."""
         sub = self.sub_command
         with sub.handle:
             while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
-                self._on_command(taken[0])
+                self._on_command(*taken)
 
-    def _on_load_torque(self, msg):
+    def _on_load_torque(self, msg, info):
         with self._lock:
-            rejected = self.runtime.load_torque(msg.data)
-        if rejected:
-            self._warn(f"load torque rejected: {msg.data}")
+            self.runtime.inputs.sequence("load_torque", publisher_id(info), sequence_number(info))
+            refused = self.runtime.load_torque(msg.data)
+            if refused:
+                self._refused(refused)
+
+    def _refused(self, text):
+        """A refused input: warned (rate-limited) and reported at once on /diagnostics, naming field, value
+        and range; the previous drive and load are kept."""
+        self._warn(f"refused, keeping the last good state: {text}")
+        self._publish_diagnostic(self._event_ns(), force=True)
 
     def _on_parameters(self, params):
-        values = {prm.name: prm.value for prm in params}
-        reason = check_parameters(values)
+        if self._mirroring:
+            return SetParametersResult(successful=True)
+        values = {prm.name: prm.value for prm in params if prm.name in interface.PARAMETERS}
+        reason = self.runtime.check_parameters(values)
         if reason:
             return SetParametersResult(successful=False, reason=reason)
         current = {n: self.get_parameter(n).value for n in LOAD_PARAMETERS}
@@ -184,20 +197,18 @@ class MotorModelNode(Node):
         return response
 
     def _on_set_load(self, request, response):
+        fields = {name: getattr(request, name) for name in LOAD_PARAMETERS.values()}
         try:
             with self._lock:
-                self.runtime.set_load(constant=request.constant_torque, viscous=request.viscous,
-                                      stiffness=request.stiffness, spring_zero=request.spring_zero,
-                                      use_external=request.use_topic, inertia=request.inertia)
-        except ValueError as exc:
+                self.runtime.set_load(**fields)
+        except Refused as exc:
             response.success, response.message = False, str(exc)
             return response
-        self.set_parameters([Parameter("load_constant_torque", value=float(request.constant_torque)),
-                             Parameter("load_viscous", value=float(request.viscous)),
-                             Parameter("load_stiffness", value=float(request.stiffness)),
-                             Parameter("load_spring_zero", value=float(request.spring_zero)),
-                             Parameter("load_use_topic", value=bool(request.use_topic)),
-                             Parameter("load_inertia", value=float(request.inertia))])
+        self._mirroring = True
+        try:
+            self.set_parameters([Parameter(param, value=fields[name]) for param, name in LOAD_PARAMETERS.items()])
+        finally:
+            self._mirroring = False
         response.success, response.message = True, "load set"
         return response
 
@@ -207,9 +218,12 @@ class MotorModelNode(Node):
         now = self._now_ns()
         self._take_commands()
         with self._lock:
+            failed = self.runtime.failed
             stepped, timed_out = self.runtime.catch_up(now)
             if timed_out:
                 self._on_timeout(now)
+            if self.runtime.failed and not failed:
+                self._on_failure(now)
             if stepped:
                 self._publish(now)
 
@@ -230,6 +244,10 @@ class MotorModelNode(Node):
     def _on_timeout(self, ns):
         self.get_logger().warn(f"no DriveCommand for {self.runtime.command_timeout:.3g} s: drive off")
         self._publish_diagnostic(ns, force=True)
+
+    def _on_failure(self, ns):
+        self.get_logger().error(f"motor failed: {self.runtime.failed}; holding the last good state until a Reset")
+        self._publish_diagnostic(ns)
 
     def run_stepping(self):
         """Stepping mode: own the clock, advance in publish periods, lockstep on DriveCommand stamps.
@@ -264,9 +282,12 @@ class MotorModelNode(Node):
                         if not self._sync.wait(min(left, 0.5)):  # a late peer may have missed the outputs
                             self._publish(t, periodic=False)
             with self._lock:
+                failed = self.runtime.failed
                 if self.runtime.advance(t):
                     self._on_timeout(t)
                 self.sim_ns = t + period_ns
+                if self.runtime.failed and not failed:
+                    self._on_failure(t)
 
     def _flush(self, timeout=5.0):
         """Before a stepping run ends: wait up to ``timeout`` [s] per topic until the subscribers have
@@ -305,7 +326,7 @@ class MotorModelNode(Node):
         snapshot = None
         for pub, msg, fields in self._outputs:
             if pub.get_subscription_count() > 0:  # converting a message for no subscriber costs tens of µs
-                snapshot = snapshot or self.sim.snapshot()
+                snapshot = snapshot or self.runtime.snapshot()
                 msg.header.stamp = stamp
                 pub.publish(_fill(msg, fields(snapshot)))
         if periodic and (diag := self.runtime.due_diagnostic(ns)) is not None:

@@ -14,90 +14,86 @@ taken and returned here; the in-process engine (``twm_tools.engine``) calls the 
 the same states on the graph and in one process.
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
+from twm_interface import InputCounts, Refused
+
+from . import interface
+from .interface import (
+    DRIVE_COMMAND,
+    ENVELOPE,
+    LOAD_PARAMETERS,
+    LOAD_TORQUE,
+    MAX_STAMP_AHEAD,
+    SET_LOAD,
+    check_parameters,
+    start_parameters,
+)
 from .physics.drive import Drive
 from .physics.realtime import opmap
 from .physics.realtime.thermal import load_parameters
 from .physics.realtime.transient import Load, MotorSimulator
-from .physics.structure.presets import load_preset
 
 KELVIN = 273.15
-#: The model's parameters: name -> (default, description). The node declares them; :func:`from_parameters`
-#: builds the runtime from them.
-PARAMETERS = {
-    "preset": ("usr60", "motor preset name or YAML path"),
-    "rotor": ("", "rotor key of the preset's array ('' = default)"),
-    "ideal_wave": (False, "degenerate, aligned modes (no Δf, Δθ)"),
-    "ambient_temperature": (22.0, "ambient [degC]"),
-    "cooling": ("natural", "'natural' or 'forced_air'"),
-    "cooling_air_temperature": (15.0, "forced-air inlet [degC]"),
-    "load_constant_torque": (0.0, "shaft load [N m]"),
-    "load_viscous": (0.0, "shaft load [N m s/rad]"),
-    "load_stiffness": (0.0, "shaft load [N m/rad]"),
-    "load_spring_zero": (0.0, "shaft load [rad]"),
-    "load_inertia": (0.0, "shaft load [kg m^2]"),
-    "load_use_topic": (False, "add the load_torque topic's torque"),
-    "physics_rate": (1000.0, "physics steps per second [Hz]"),
-    "publish_rate": (100.0, "output rate [Hz]"),
-    "joint_name": ("twm_shaft", "JointState joint name"),
-    "command_timeout": (0.5, "drive off after this long without a command [s]; 0 disables"),
-    "mode": ("realtime", "'realtime' or 'stepping'"),
-    "step_sync": (True, "stepping: wait for a DriveCommand stamped at the current time"),
-    "step_sync_timeout": (10.0, "stepping: wall-clock wait [s]"),
-    "peer_timeout": (30.0, "stepping with step_sync: wall-clock wait at t = 0 for the commanding peer [s]"),
-    "duration": (0.0, "stepping: stop after this long [s]; 0: never"),
-}
-#: Largest drive amplitude accepted [V peak] (the Shinsei driver's ~150 V_p with margin; Table 5.1 ends at 200).
-MAX_AMPLITUDE = 400.0
-#: Parameters that may change at run time (the others are read once at start-up).
-RUNTIME_PARAMETERS = ("ambient_temperature", "cooling", "cooling_air_temperature", "load_constant_torque",
-                      "load_viscous", "load_stiffness", "load_spring_zero", "load_inertia", "load_use_topic",
-                      "command_timeout")
-#: Parameters refused after start-up.
-FIXED_PARAMETERS = ("preset", "rotor", "ideal_wave", "physics_rate", "publish_rate", "mode")
-LOAD_PARAMETERS = {"load_constant_torque": "constant", "load_viscous": "viscous", "load_stiffness": "stiffness",
-                   "load_spring_zero": "spring_zero", "load_inertia": "inertia", "load_use_topic": "use_external"}
+#: The model's parameters, name -> (default, description), for declaring them (the declarations with unit and
+#: range: :data:`twm_model.interface.PARAMETERS`).
+PARAMETERS = {f.name: (f.default, f.text) for f in interface.PARAMETERS}
+#: The inputs counted (:attr:`MotorRuntime.inputs`).
+INPUTS = ("drive_command", "load_torque", "set_load", "parameters")
 #: Diagnostics levels (diagnostic_msgs/DiagnosticStatus).
-OK, WARN = 0, 1
+OK, WARN, ERROR = 0, 1, 2
 STATUS_TEXT = {"ok": "ok", "stalled": "stalled", "unpowered": "unpowered", "degraded": "degraded (outside the map)",
                "failed": "failed"}
+_HARMONICS = ("harmonic_orders", "harmonic_amplitude_a", "harmonic_phase_a", "harmonic_amplitude_b",
+              "harmonic_phase_b")
 
 
-def drive_from_command(enable, amplitude_a, amplitude_b, frequency, phase_b, band):
+def drive_from_command(enable, amplitude_a, amplitude_b, frequency, phase_b, band, harmonics=None):
     """The :class:`Drive` a DriveCommand asks for, or None for output off.
 
-    Amplitudes [V peak], frequency [Hz], phase of B [rad]; ``band`` (low, high) [Hz]: the preset's drive band.
-    Raises ValueError naming the bad field.
+    Amplitudes [V peak], frequency [Hz], phase of B [rad]; ``band`` (low, high) [Hz]: the preset's drive band;
+    ``harmonics``: the message's harmonic lists by field name (checked, not used: the model drives the
+    fundamental). Raises :class:`~twm_interface.Refused` naming the field, value and allowed range
+    (:data:`twm_model.interface.DRIVE_COMMAND`).
     """
     fields = {"amplitude_a": amplitude_a, "amplitude_b": amplitude_b, "frequency": frequency, "phase_b": phase_b}
-    for name, value in fields.items():
-        if not math.isfinite(value):
-            raise ValueError(f"{name} is {value}")
     if not enable:
-        return None
-    for name in ("amplitude_a", "amplitude_b"):
-        if not 0.0 <= fields[name] <= MAX_AMPLITUDE:
-            raise ValueError(f"{name} = {fields[name]:.6g} V outside [0, {MAX_AMPLITUDE:.0f}] V")
-    if not band[0] <= frequency <= band[1]:
-        raise ValueError(f"frequency = {frequency:.6g} Hz outside the preset's band [{band[0]:.0f}, {band[1]:.0f}] Hz")
-    return Drive(amplitude_a, amplitude_b, frequency, math.remainder(phase_b, 2.0 * math.pi))
-
-
-def check_parameters(values):
-    """Reason a set of run-time parameter values is refused, or None when every value is acceptable."""
-    for name, value in values.items():
-        if name in FIXED_PARAMETERS:
-            return f"{name} is fixed at start-up"
-        if name == "cooling":
-            if value not in ("natural", "forced_air"):
-                return "cooling must be 'natural' or 'forced_air'"
-        elif name in RUNTIME_PARAMETERS and name != "load_use_topic" and isinstance(value, int | float):
+        for name, value in fields.items():
             if not math.isfinite(value):
-                return f"{name} must be finite"
-            if name in ("load_viscous", "load_stiffness", "load_inertia", "command_timeout") and value < 0:
-                return f"{name} must be >= 0"
+                raise Refused(DRIVE_COMMAND.qualified(name), value, "must be finite")
+        return None
+    check = DRIVE_COMMAND.check
+    check("amplitude_a", amplitude_a)
+    check("amplitude_b", amplitude_b)
+    DRIVE_COMMAND["frequency"].within(*band).check(frequency, DRIVE_COMMAND.qualified("frequency"))
+    check("phase_b", phase_b)
+    if harmonics:
+        lists = {name: check(name, list(harmonics.get(name, ()))) for name in _HARMONICS}
+        orders = lists["harmonic_orders"]
+        if any(n % 2 == 0 for n in orders):
+            raise Refused(DRIVE_COMMAND.qualified("harmonic_orders"), list(orders), "orders must be odd")
+        for name in _HARMONICS[1:]:
+            if len(lists[name]) != len(orders):
+                raise Refused(DRIVE_COMMAND.qualified(name), list(lists[name]),
+                              f"needs one entry per harmonic order ({len(orders)})")
+    return Drive(amplitude_a, amplitude_b, frequency, phase_b)
+
+
+def outside_envelope(snapshot):
+    """Why a motor state is outside :data:`twm_model.interface.ENVELOPE` (or not finite), or None."""
+    lo, hi, unit = ENVELOPE["speed"]
+    if not lo <= snapshot.speed <= hi:
+        return f"rotor speed {snapshot.speed:.4g} {unit} outside the model's envelope [{lo:g}, {hi:g}] {unit}"
+    lo, hi, unit = ENVELOPE["temperature"]
+    for name in ("stator", "rotor", "housing"):
+        celsius = getattr(snapshot, f"{name}_temperature") - KELVIN
+        if not lo <= celsius <= hi:
+            return f"{name} temperature {celsius:.4g} {unit} outside the model's envelope [{lo:g}, {hi:g}] {unit}"
+    for name in ("position", "load_torque", "interface_torque", "input_power", "output_power"):
+        if not math.isfinite(getattr(snapshot, name)):
+            return f"{name} is {getattr(snapshot, name)}"
     return None
 
 
@@ -113,30 +109,20 @@ class Diagnostic:
 
 
 def from_parameters(params, progress=None):
-    """A :class:`MotorRuntime` for parameter values ``params`` (missing ones take :data:`PARAMETERS`' defaults).
+    """A :class:`MotorRuntime` for start parameters ``params`` (checked by :func:`start_parameters`).
 
-    Loads the preset and its operating-point map (built on first use, then cached: ``progress(done, total)``
-    hears of the build). Raises ValueError (or PresetError) for values that make no motor.
+    Loads the preset's operating-point map (built on first use, then cached: ``progress(done, total)`` hears
+    of the build).
     """
-    p = {name: default for name, (default, _) in PARAMETERS.items()} | dict(params)
-    unknown = sorted(set(params) - set(PARAMETERS))
-    if unknown:
-        raise ValueError(f"unknown model parameter(s) {', '.join(unknown)}")
-    if p["mode"] not in ("realtime", "stepping"):
-        raise ValueError(f"parameter mode must be 'realtime' or 'stepping', got {p['mode']!r}")
-    if not (p["physics_rate"] > 0 and p["publish_rate"] > 0 and p["physics_rate"] >= p["publish_rate"]):
-        raise ValueError("need physics_rate >= publish_rate > 0")
-    reason = check_parameters({k: p[k] for k in RUNTIME_PARAMETERS})
-    if reason:
-        raise ValueError(reason)
-    preset = load_preset(p["preset"], p["rotor"] or None)
+    p, preset = start_parameters(params)
     table = opmap.load_or_build(p["preset"], preset.rotor.key, ideal=p["ideal_wave"], progress=progress)
+    steps = round(p["physics_rate"] / p["publish_rate"])
     sim = MotorSimulator(table, load_parameters(preset), dt=1.0 / p["physics_rate"],
                          ambient=p["ambient_temperature"] + KELVIN, forced_air=p["cooling"] == "forced_air",
                          air_temperature=p["cooling_air_temperature"] + KELVIN)
-    runtime = MotorRuntime(sim, steps_per_period=max(1, int(round(p["physics_rate"] / p["publish_rate"]))),
-                           mode=p["mode"], band=preset.drive_band, command_timeout=p["command_timeout"], preset=preset)
-    runtime.set_load(**{field: p[name] for name, field in LOAD_PARAMETERS.items()})
+    runtime = MotorRuntime(sim, steps_per_period=steps, mode=p["mode"], band=preset.drive_band,
+                           command_timeout=p["command_timeout"], preset=preset)
+    runtime._set_load({name: p[param] for param, name in LOAD_PARAMETERS.items()})
     return runtime
 
 
@@ -150,11 +136,19 @@ class MotorRuntime:
         Physics steps per publish period.
     mode : {"stepping", "realtime"}
     band : (float, float)
-        Drive band of the preset [Hz]; commands outside are rejected.
+        Drive band of the preset [Hz]; commands outside are refused.
     command_timeout : float
         Output off after this long without a valid DriveCommand [s]; 0 disables.
     preset : Preset, optional
         The motor's preset (named in the diagnostics).
+
+    Attributes
+    ----------
+    inputs : InputCounts
+        What each input (:data:`INPUTS`) brought: taken, refused, lost; the last refusal.
+    failed : str
+        Why the motor's state left :data:`~twm_model.interface.ENVELOPE` ("" while it is inside): the model
+        then holds its last good state, reports ``failed`` and integrates no more until :meth:`reset`.
     """
 
     def __init__(self, sim, *, steps_per_period, mode, band, command_timeout, preset=None):
@@ -169,30 +163,39 @@ class MotorRuntime:
         self.preset = preset
         self.label = f"{preset.name} rotor {preset.rotor.key}" if preset else ""
         self.hardware_id = preset.name if preset else ""
-        self.counters = {"commands": 0, "rejected": 0, "timeouts": 0, "sync_timeouts": 0}
-        self.last_rejection = ""
+        self.inputs = InputCounts(INPUTS)
+        self.counters = {"timeouts": 0, "sync_timeouts": 0}
         self.timed_out = False
+        self.failed = ""
         self.pending = []  # stepping: (stamp ns, Drive or None), in arrival order
         self.latest_stamp_ns = -1  # stepping: the newest stamp of any command, valid or not (answers the lockstep)
+        self.time_ns = 0  # stepping: the time the model has reached (it integrates from here next)
         self.last_command_ns = None  # the stamp (stepping) or arrival time (real time) of the last valid command
         self.next_diagnostic_ns = 0
         self.clock_ns = None  # real time: the time the physics has reached
+        self._snapshot = None  # the snapshot of the present state, until an input changes it
+        self._good = None  # the last snapshot inside the envelope (held, status failed, while failed)
 
     # ---- inputs ---------------------------------------------------------------------------------------
-    def command(self, stamp_ns, now_ns, enable, amplitude_a, amplitude_b, frequency, phase_b):
-        """A DriveCommand stamped ``stamp_ns`` taken at ``now_ns`` (the node's clock); the fields in SI.
+    def command(self, stamp_ns, now_ns, enable, amplitude_a, amplitude_b, frequency, phase_b, harmonics=None):
+        """A DriveCommand stamped ``stamp_ns`` taken at ``now_ns`` (the node's clock); the fields in SI
+        (``harmonics``: the harmonic lists by field name, checked only).
 
-        Returns the reason it was rejected (the previous drive is kept), or None.
+        Returns the refusal text (the previous drive is kept), or None. In stepping a command stamped more
+        than :data:`~twm_model.interface.MAX_STAMP_AHEAD` after the model's time is refused and does not answer
+        the lockstep; a command refused for its fields still answers it for its time.
         """
+        if self.mode == "stepping" and stamp_ns > self.time_ns + MAX_STAMP_AHEAD * 1e9:
+            return self.inputs.refuse("drive_command", Refused(
+                DRIVE_COMMAND.qualified("header.stamp"), stamp_ns * 1e-9,
+                f"more than {MAX_STAMP_AHEAD:g} s ahead of the model's time {self.time_ns * 1e-9:.6g} s"))
         try:
-            drive = drive_from_command(enable, amplitude_a, amplitude_b, frequency, phase_b, self.band)
-        except ValueError as exc:
-            self.counters["rejected"] += 1
-            self.last_rejection = str(exc)
-            if self.mode == "stepping":  # a rejected command still answers the lockstep for its time
+            drive = drive_from_command(enable, amplitude_a, amplitude_b, frequency, phase_b, self.band, harmonics)
+        except Refused as exc:
+            if self.mode == "stepping":
                 self.latest_stamp_ns = max(self.latest_stamp_ns, stamp_ns)
-            return self.last_rejection
-        self.counters["commands"] += 1
+            return self.inputs.refuse("drive_command", exc)
+        self.inputs.take("drive_command")
         if self.mode == "stepping":
             self.pending.append((stamp_ns, drive))
             self.latest_stamp_ns = max(self.latest_stamp_ns, stamp_ns)
@@ -201,23 +204,46 @@ class MotorRuntime:
         return None
 
     def load_torque(self, value):
-        """An external load torque [N m] (used while the load's ``use_external`` is on); returns a rejection
-        reason or None."""
-        if not math.isfinite(value):
-            self.counters["rejected"] += 1
-            self.last_rejection = f"load_torque is {value}"
-            return self.last_rejection
-        self.sim.load.external = float(value)
+        """An external load torque [N m] (used while the load's ``use_external`` is on); returns the refusal
+        text or None (:data:`~twm_model.interface.LOAD_TORQUE`)."""
+        try:
+            value = LOAD_TORQUE.check("data", value)
+        except Refused as exc:
+            return self.inputs.refuse("load_torque", exc)
+        self.inputs.take("load_torque")
+        self.sim.load.external = value
+        self._snapshot = None
         return None
 
     def set_load(self, **fields):
-        """SetLoad: a new :class:`Load` from ``fields`` (constant, viscous, stiffness, spring_zero, use_external,
-        inertia), keeping the external torque received. Raises ValueError for a bad value."""
-        self.sim.set_load(Load(external=self.sim.load.external, **fields))
+        """SetLoad with its request fields (:data:`~twm_model.interface.SET_LOAD`: constant_torque, viscous,
+        stiffness, spring_zero, use_topic, inertia; those not given take their defaults), keeping the external
+        torque received. Raises :class:`~twm_interface.Refused` naming a bad field (the load is kept)."""
+        try:
+            request = SET_LOAD.defaults() | SET_LOAD.check_all(fields)
+        except Refused as exc:
+            self.inputs.refuse("set_load", exc)
+            raise
+        self.inputs.take("set_load")
+        self._set_load(request)
+
+    def _set_load(self, r):
+        self.sim.set_load(Load(constant=r["constant_torque"], viscous=r["viscous"], stiffness=r["stiffness"],
+                               spring_zero=r["spring_zero"], use_external=r["use_topic"], inertia=r["inertia"],
+                               external=self.sim.load.external))
+        self._snapshot = None
+
+    def check_parameters(self, values):
+        """:func:`check_parameters`, counting a refusal; returns its text or None."""
+        reason = check_parameters(values)
+        if reason:
+            self.inputs.refuse("parameters", reason)
+        return reason
 
     def set_parameters(self, values, current):
-        """Apply run-time parameter ``values`` (already checked, :func:`check_parameters`); ``current``: every
+        """Apply run-time parameter ``values`` (already checked, :meth:`check_parameters`); ``current``: every
         parameter's present value (the load is rebuilt from it)."""
+        self.inputs.take("parameters")
         self.sim.set_thermal_boundary(
             ambient=values["ambient_temperature"] + KELVIN if "ambient_temperature" in values else None,
             forced_air=(values["cooling"] == "forced_air") if "cooling" in values else None,
@@ -225,13 +251,15 @@ class MotorRuntime:
         if "command_timeout" in values:
             self.command_timeout = float(values["command_timeout"])
         if any(k in LOAD_PARAMETERS for k in values):
-            merged = {**{k: current[k] for k in LOAD_PARAMETERS}, **{k: v for k, v in values.items() if k in LOAD_PARAMETERS}}
-            self.set_load(**{LOAD_PARAMETERS[k]: (bool(v) if k == "load_use_topic" else float(v))
-                             for k, v in merged.items()})
+            merged = {k: current[k] for k in LOAD_PARAMETERS} | {k: v for k, v in values.items() if k in LOAD_PARAMETERS}
+            self._set_load({LOAD_PARAMETERS[k]: v for k, v in merged.items()})
+        self._snapshot = None
 
     def reset(self, keep_position=False):
-        """Rotor at rest, temperatures at ambient (Reset.srv)."""
+        """Rotor at rest, temperatures at ambient (Reset.srv); a failed model runs again."""
         self.sim.reset(keep_position=keep_position)
+        self.failed = ""
+        self._snapshot = self._good = None
 
     # ---- time -------------------------------------------------------------------------------------------
     def advance(self, t_ns):
@@ -243,7 +271,8 @@ class MotorRuntime:
             stamp, drive = max(reversed(due), key=lambda c: c[0])  # the newest stamp; of equal ones the last
             self._apply(drive, stamp)
         timed_out = self._check_timeout(t_ns)
-        self.sim.step(self.steps_per_period)
+        self._step(self.steps_per_period)
+        self.time_ns = t_ns + self.period_ns
         return timed_out
 
     def catch_up(self, now_ns):
@@ -256,18 +285,43 @@ class MotorRuntime:
             return False, False
         self.clock_ns += int(n * self.sim.dt * 1e9)
         timed_out = self._check_timeout(now_ns)
-        self.sim.step(min(n, 10 * self.steps_per_period))
+        self._step(min(n, 10 * self.steps_per_period))
         return True, timed_out
+
+    def snapshot(self):
+        """The motor now (a :class:`~twm_model.physics.realtime.snapshot.MotorSnapshot`); while :attr:`failed`
+        the last good state, with status ``failed``."""
+        if self.failed:
+            return self._good
+        if self._snapshot is None:
+            self._snapshot = self.sim.snapshot()
+        return self._snapshot
+
+    def _step(self, n):
+        """``n`` physics steps, unless failed; a state outside the envelope fails the model (:attr:`failed`)."""
+        if self.failed:
+            return
+        if self._good is None:
+            self._good = self.snapshot()
+        self.sim.step(n)
+        snapshot = self.sim.snapshot()
+        reason = outside_envelope(snapshot)
+        if reason:
+            self.failed = reason
+            snapshot = dataclasses.replace(self._good, status="failed")
+        self._snapshot = self._good = snapshot
 
     def _apply(self, drive, stamp_ns):
         self.sim.set_drive(drive)
         self.last_command_ns = stamp_ns
         self.timed_out = False
+        self._snapshot = None
 
     def _check_timeout(self, now_ns):
         if (self.command_timeout > 0 and self.last_command_ns is not None and self.sim.drive is not None
                 and (now_ns - self.last_command_ns) * 1e-9 > self.command_timeout):
             self.sim.set_drive(None)
+            self._snapshot = None
             self.timed_out = True
             self.counters["timeouts"] += 1
             return True
@@ -275,21 +329,23 @@ class MotorRuntime:
 
     # ---- diagnostics ------------------------------------------------------------------------------------
     def diagnostic(self, force=False):
-        """The model's diagnostics status now; ``force``: an event (a rejection) is reported with it."""
-        status = self.sim.snapshot().status
+        """The model's diagnostics status now; ``force``: an event (a refusal) is reported with it."""
+        status = self.snapshot().status
         level, message = OK, STATUS_TEXT[status]
         if status in ("degraded", "stalled") or self.timed_out:
             level = WARN
         if self.timed_out:
             message += "; drive command timed out, drive off"
-        if force and self.last_rejection:
+        if force and self.inputs.last:
             level = WARN
-            message += f"; last command rejected: {self.last_rejection}"
+            message += f"; last input refused: {self.inputs.last}"
+        if self.failed:
+            level = ERROR
+            message = f"failed: {self.failed}; state held, Reset to restart"
         values = {
-            "preset": self.label, "mode": self.mode, "commands": self.counters["commands"],
-            "rejected_commands": self.counters["rejected"], "last_rejection": self.last_rejection,
+            "preset": self.label, "mode": self.mode, **self.inputs.values(),
             "timeouts": self.counters["timeouts"], "step_sync_timeouts": self.counters["sync_timeouts"],
-            "stator_temperature_degC": f"{self.sim.thermal.temperatures[0] - KELVIN:.2f}",
+            "stator_temperature_degC": f"{self.snapshot().stator_temperature - KELVIN:.2f}",
         }
         return Diagnostic(level, message, self.hardware_id, {k: str(v) for k, v in values.items()})
 
