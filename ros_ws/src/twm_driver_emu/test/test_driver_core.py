@@ -78,11 +78,11 @@ def test_overrides_by_dotted_name_and_unknown_keys_are_refused():
     assert cfg.frequency.band_hz == (38000.0, 46000.0)
     assert CFG.tracking.amplitude_gain_hz_per_s != 1234.0  # the original is unchanged
     assert set(cfg.flat()) == set(CFG.flat())
-    with pytest.raises(KeyError):
+    with pytest.raises(ValueError, match=r"tracking.no_such_gain: unknown \(did you mean"):
         CFG.with_overrides({"tracking.no_such_gain": 1.0})
     with pytest.raises(ValueError):
         CFG.with_overrides({"frequency.start_hz": 50000.0})  # outside the band
-    with pytest.raises(KeyError):
+    with pytest.raises(ValueError, match=r"rotor = '0.2': preset usr60 has the rotors nom, 0.095"):
         load_config("usr60", rotor="0.2")
 
 

@@ -27,10 +27,12 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from sensor_msgs.msg import JointState, Temperature
 
-from twm_driver_emu import outputs
+from twm_driver_emu import interface, outputs
 from twm_driver_emu.driver import Command, Feedback
-from twm_driver_emu.runtime import NODE_PARAMETERS, check_durations, from_parameters, node_parameters
+from twm_driver_emu.driver.settings import SETTINGS
+from twm_driver_emu.runtime import from_parameters, node_parameters
 from twm_driver_emu.runtime import stamp_seconds as runtime_stamp_seconds
+from twm_interface import publisher_id, sequence_number
 from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback
 from twm_msgs.srv import InjectFault
 
@@ -44,14 +46,16 @@ class DriverNode(Node):
 
     def __init__(self, node_name="twm_driver", **kwargs):
         super().__init__(node_name, **kwargs)
-        for name, (default, text, read_only) in NODE_PARAMETERS.items():
-            self.declare_parameter(name, default, ParameterDescriptor(description=text, read_only=read_only))
+        for f in interface.NODE_PARAMETERS:
+            self.declare_parameter(f.name, f.default, ParameterDescriptor(
+                description=f"{f.text} ({f.allowed()})", read_only=f.name in interface.READ_ONLY))
         preset = self.get_parameter("preset").value
-        p = {name: self.get_parameter(name).value for name in NODE_PARAMETERS}
+        p = {f.name: self.get_parameter(f.name).value for f in interface.NODE_PARAMETERS}
         _, base = node_parameters(p)
         self._config_keys = list(base.flat())
         for key, default in base.flat().items():
-            self.declare_parameter(key, default, ParameterDescriptor(description=f"driver setting {key}"))
+            f = SETTINGS[key]
+            self.declare_parameter(key, default, ParameterDescriptor(description=f"{f.text} ({f.allowed()})"))
         self.sim_time = bool(self.get_parameter("use_sim_time").value)
         self.runtime, self.config = from_parameters(
             {**p, **{k: self.get_parameter(k).value for k in self._config_keys}}, sim_time=self.sim_time)
@@ -84,16 +88,8 @@ class DriverNode(Node):
     # -- parameters -----------------------------------------------------------------------------------------
 
     def _check_parameters(self, params):
-        overrides = {pr.name: pr.value for pr in params if pr.name in self._config_keys}
-        try:
-            if overrides:
-                self.config.with_overrides(overrides)
-        except (KeyError, TypeError, ValueError) as exc:
-            return SetParametersResult(successful=False, reason=str(exc))
-        reason = check_durations({pr.name: pr.value for pr in params})
-        if reason:
-            return SetParametersResult(successful=False, reason=reason)
-        return SetParametersResult(successful=True)
+        reason = self.runtime.check_parameters({pr.name: pr.value for pr in params})
+        return SetParametersResult(successful=reason is None, reason=reason or "")
 
     def _apply_parameters(self, params):
         overrides = {pr.name: pr.value for pr in params if pr.name in self._config_keys}
@@ -107,16 +103,16 @@ class DriverNode(Node):
     def _now(self):
         return self.get_clock().now().nanoseconds * 1e-9
 
-    def _on_command(self, msg):
-        t = stamp_seconds(msg.header.stamp)
-        if t == 0.0:
-            t = self._now()  # unstamped: its arrival time
+    def _on_command(self, msg, info):
+        self.runtime.inputs.sequence("driver_command", publisher_id(info), sequence_number(info))
+        now = self._now()
+        t = stamp_seconds(msg.header.stamp) or now  # unstamped: its arrival time
         self._run(self.runtime.command, Command(
-            t=t, enable=bool(msg.enable), direction=int(msg.direction), speed_setpoint=float(msg.speed_setpoint),
-            tracking_mode=int(msg.tracking_mode), speed_mode=int(msg.speed_mode),
-            fixed_frequency=float(msg.fixed_frequency)))
+            t=t, enable=msg.enable, direction=msg.direction, speed_setpoint=msg.speed_setpoint,
+            tracking_mode=msg.tracking_mode, speed_mode=msg.speed_mode, fixed_frequency=msg.fixed_frequency), now)
 
-    def _on_joint_states(self, msg):
+    def _on_joint_states(self, msg, info):
+        self.runtime.inputs.sequence("joint_states", publisher_id(info), sequence_number(info))
         if not self.runtime.driver.encoder_enabled:
             return
         name = self.get_parameter("joint_name").value
@@ -132,10 +128,12 @@ class DriverNode(Node):
             return
         self._run(self.runtime.encoder, stamp_seconds(msg.header.stamp) or self._now(), float(msg.position[i]))
 
-    def _on_temperature(self, msg):
-        self._run(self.runtime.temperature, stamp_seconds(msg.header.stamp) or self._now(), float(msg.temperature))
+    def _on_temperature(self, msg, info):
+        self.runtime.inputs.sequence("temperature", publisher_id(info), sequence_number(info))
+        self._run(self.runtime.temperature, stamp_seconds(msg.header.stamp) or self._now(), msg.temperature)
 
-    def _on_feedback(self, msg):
+    def _on_feedback(self, msg, info):
+        self.runtime.inputs.sequence("electrical_feedback", publisher_id(info), sequence_number(info))
         t = stamp_seconds(msg.header.stamp)
         self._feedback_stamps[t] = msg.header.stamp
         fb = Feedback(t=t, sensor_available=bool(msg.sensor_available), sensor_amplitude=float(msg.sensor_amplitude),
@@ -149,7 +147,7 @@ class DriverNode(Node):
         self._run(self.runtime.feedback, fb, expect)
 
     def _on_inject_fault(self, request, response):
-        ok, message = self.runtime.inject(request.fault, bool(request.active), float(request.magnitude))
+        ok, message = self.runtime.inject(request.fault, request.active, request.magnitude)
         response.success, response.message = ok, message
         if ok:
             self.get_logger().info(f"inject_fault: {message}")
@@ -173,6 +171,19 @@ class DriverNode(Node):
             self.pending_since = None
         elif self.pending_since is None:
             self.pending_since = self.steady.now()
+        self._publish_refusals()
+
+    def _publish_refusals(self):
+        """Each input refused since the last call, at once on /diagnostics (field, value, allowed range)."""
+        statuses = self.runtime.refusal_diagnostics(f"{self.config.preset}-driver-emu", self.get_name())
+        if statuses:
+            self._warn_once("refused", f"refused input, keeping the last good one: {statuses[0]['message']} "
+                            "(every refusal is on /diagnostics)")
+            arr = DiagnosticArray(status=[DiagnosticStatus(
+                level=d["level"], name=d["name"], message=d["message"], hardware_id=d["hardware_id"],
+                values=[KeyValue(key=k, value=v) for k, v in d["values"]]) for d in statuses])
+            arr.header.stamp = self.get_clock().now().to_msg()
+            self.pub_diag.publish(arr)
 
     def _feedback_stamp(self, t):
         """The header stamp of the feedback sample stamped ``t`` [s]; forgets the older ones."""

@@ -22,27 +22,31 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from twm_driver_emu import interface
 from twm_driver_emu.driver import Applied, Driver, Status, load_config
+from twm_driver_emu.driver.settings import SETTINGS
+from twm_driver_emu.interface import (
+    DRIVER_COMMAND,
+    ELECTRICAL_FEEDBACK,
+    FAULT_MAGNITUDE,
+    INJECT_FAULT,
+    JOINT_STATE,
+    MAX_STAMP_AHEAD,
+    READ_ONLY,
+    TEMPERATURE,
+)
 from twm_driver_emu.lockstep import LockstepGate
+from twm_interface import InputCounts, Refused, unknown_name
 
 #: The auxiliary inputs, by the names the lockstep gate and ``feedback(expect_aux=...)`` use.
 AUX_INPUTS = ("encoder", "temperature")
-#: The driver node's own parameters: name -> (default, description, read only). The settings of its
+#: The driver node's own parameters, name -> (default, description, read only), for declaring them (the
+#: declarations with unit and range: :data:`twm_driver_emu.interface.NODE_PARAMETERS`). The settings of its
 #: configuration file are parameters too, named ``section.key`` (:meth:`DriverConfig.flat`).
-NODE_PARAMETERS = {
-    "preset": ("usr60", "motor preset: selects twm_driver_emu/config/<preset>.yaml", True),
-    "rotor": ("", "rotor of the preset (lowest stable frequency, calibration); empty: the file's default", True),
-    "encoder": (False, "use the encoder input (joint_states position): speed loops, encoder stall detection", False),
-    "joint_name": ("", "joint of joint_states that is the encoder shaft; empty: the first joint", False),
-    "command_timeout": (0.5, "output off (TIMEOUT) without a DriverCommand for this long [s]; 0: no watchdog", False),
-    "command_sync": (True, "with use_sim_time: wait for a DriverCommand stamped >= t before each update", False),
-    "command_sync_timeout": (5.0, "stop waiting for the upstream after this long [s, wall clock]", False),
-    "feedback_timeout": (0.5, "output off and FAULT without ElectricalFeedback for this long [s]", False),
-    "noise_seed": (0, "seed of the injected sensor noise", True),
-    "diagnostics_period": (1.0, "period of /diagnostics between events [s of feedback time]", False),
-}
-#: Node parameters that must be a float >= 0 [s].
-DURATIONS = ("command_timeout", "command_sync_timeout", "feedback_timeout", "diagnostics_period")
+NODE_PARAMETERS = {f.name: (f.default, f.text, f.name in READ_ONLY) for f in interface.NODE_PARAMETERS}
+#: The inputs counted (:attr:`DriverRuntime.inputs`).
+INPUTS = ("driver_command", "electrical_feedback", "temperature", "joint_states", "inject_fault", "parameters")
+_FEEDBACK_FIELDS = tuple(f.name for f in ELECTRICAL_FEEDBACK)
 
 
 def stamp_seconds(sec, nanosec):
@@ -50,25 +54,41 @@ def stamp_seconds(sec, nanosec):
     return sec + 1e-9 * nanosec
 
 
+def _split(values):
+    """(node parameters, settings) of ``values``; a name that is neither is refused, with the nearest one."""
+    declared, node, settings = interface.NODE_PARAMETERS, {}, {}
+    for name, value in values.items():
+        if name in declared:
+            node[name] = declared.check(name, value)
+        elif name in SETTINGS:
+            settings[name] = value
+        elif name != "use_sim_time":
+            raise Refused(f"{declared.name} parameter {name}",
+                          reason=unknown_name(name, [f.name for f in declared] + [f.name for f in SETTINGS]))
+    return node, settings
+
+
 def node_parameters(params):
     """(node parameters with their defaults, the configuration they and the ``section.key`` settings in
-    ``params`` select). Raises KeyError/TypeError/ValueError naming a bad name or value."""
-    node = {name: params.get(name, default) for name, (default, _, _) in NODE_PARAMETERS.items()}
-    base = load_config(node["preset"], node["rotor"])
-    settings = {k: v for k, v in params.items() if k not in NODE_PARAMETERS and k != "use_sim_time"}
-    unknown = sorted(set(settings) - set(base.flat()))
-    if unknown:
-        raise KeyError(f"unknown driver parameter(s) {', '.join(unknown)}")
-    return node, base.with_overrides(settings)
+    ``params`` select). Every value is checked against its declaration; raises ValueError
+    (:class:`~twm_interface.Refused`) naming a bad name or value, with the nearest known name."""
+    node, settings = _split(params)
+    node = interface.NODE_PARAMETERS.defaults() | node
+    return node, load_config(node["preset"], node["rotor"]).with_overrides(settings)
 
 
-def check_durations(values):
-    """The reason a change of node parameters is refused, or None."""
-    for name in DURATIONS:
-        if name in values and not (isinstance(values[name], float) and math.isfinite(values[name])
-                                   and values[name] >= 0.0):
-            return f"{name} must be a float >= 0"
-    return None
+def check_parameters(values, config):
+    """The reason a run-time change of parameters ``values`` (node parameters and ``section.key`` settings)
+    is refused under the present ``config`` (field, value and allowed range, or why it cannot change), or
+    None."""
+    try:
+        node, settings = _split(values)
+        if settings:
+            config.with_overrides(settings)
+    except Refused as exc:
+        return str(exc)
+    fixed = [name for name in node if name in READ_ONLY]
+    return f"{fixed[0]} is read-only" if fixed else None
 
 
 @dataclass(frozen=True)
@@ -108,6 +128,9 @@ class DriverRuntime:
         When updates run (for reading: ``pending``, ``waiting_for()``, ``last_t``).
     lost : bool
         The feedback was reported lost (:meth:`feedback_lost`) and no update has run since.
+    inputs : InputCounts
+        What each input (:data:`INPUTS`) brought: taken, refused, lost; the refusals to report
+        (:meth:`refusal_diagnostics`).
     """
 
     def __init__(self, config, *, encoder=False, command_timeout=0.5, seed=0, sync=False, diagnostics_period=1.0):
@@ -115,6 +138,8 @@ class DriverRuntime:
         self.gate = LockstepGate(sync, aux_names=AUX_INPUTS)
         self.diagnostics_period = float(diagnostics_period)
         self.lost = False
+        self.inputs = InputCounts(INPUTS)
+        self.latest_feedback_t = None  # the newest feedback stamp received [s]
         self._encoder_samples = []  # (t [s], position [rad]) not yet given to the driver
         self._temperature_samples = []  # (t [s], degC)
         self._last = None  # the Update of the last feedback sample processed
@@ -122,20 +147,65 @@ class DriverRuntime:
 
     # -- inputs: each returns the updates it made due, oldest first -------------------------------------------
 
-    def command(self, cmd):
-        """A DriverCommand (``cmd.t``: its stamp, or its arrival time when unstamped [s])."""
-        self.driver.command(cmd)
+    def command(self, cmd, now=None):
+        """A DriverCommand (``cmd.t``: its stamp, or its arrival time when unstamped [s]); ``now``: the
+        driver's clock [s] (None: the newest feedback stamp is the driver's time).
+
+        Its fields are checked (:data:`~twm_driver_emu.interface.DRIVER_COMMAND`; the fixed frequency against
+        the settings' band): a refused command is counted and reported, and the last good one stays in force;
+        it still answers the lockstep for its stamp. A command stamped more than
+        :data:`~twm_driver_emu.interface.MAX_STAMP_AHEAD` after the driver's time is refused and answers
+        nothing; the command watchdog counts from the stamp, or from the driver's time if that is earlier,
+        so no stamp holds it off.
+        """
+        known = max((x for x in (now, self.latest_feedback_t) if x is not None), default=None)
+        if known is not None and cmd.t > known + MAX_STAMP_AHEAD:
+            self.inputs.refuse("driver_command", Refused(
+                DRIVER_COMMAND.qualified("header.stamp"), cmd.t,
+                f"more than {MAX_STAMP_AHEAD:g} s ahead of the driver's time {known:.6g} s"))
+            return []
+        try:
+            self._check_command(cmd)
+        except Refused as exc:
+            self.inputs.refuse("driver_command", exc)
+        else:
+            self.inputs.take("driver_command")
+            self.driver.command(cmd if known is None or cmd.t <= known else dataclasses.replace(cmd, t=known))
         return self._run(self.gate.offer_command(cmd.t))
 
+    def _check_command(self, cmd):
+        check = DRIVER_COMMAND.check
+        check("enable", cmd.enable)
+        check("direction", cmd.direction)
+        check("speed_setpoint", cmd.speed_setpoint)
+        check("tracking_mode", cmd.tracking_mode)
+        check("speed_mode", cmd.speed_mode)
+        DRIVER_COMMAND["fixed_frequency"].within(*self.driver.cfg.frequency.band_hz).check(
+            cmd.fixed_frequency, DRIVER_COMMAND.qualified("fixed_frequency"))
+
     def encoder(self, t, position):
-        """An encoder sample: shaft position [rad] at ``t`` [s]; ignored while the encoder is off."""
+        """An encoder sample: shaft position [rad] at ``t`` [s]; ignored while the encoder is off; a position
+        outside :data:`~twm_driver_emu.interface.JOINT_STATE`'s range is refused."""
         if not self.driver.encoder_enabled:
             return []
+        try:
+            position = JOINT_STATE.check("position", position)
+        except Refused as exc:
+            self.inputs.refuse("joint_states", exc)
+            return []
+        self.inputs.take("joint_states")
         self._encoder_samples.append((t, position))
         return self._run(self.gate.offer_aux("encoder", t))
 
     def temperature(self, t, celsius):
-        """A sample of the motor's temperature sensor [degC] at ``t`` [s]."""
+        """A sample of the motor's temperature sensor [degC] at ``t`` [s] (checked as
+        :data:`~twm_driver_emu.interface.TEMPERATURE`)."""
+        try:
+            celsius = TEMPERATURE.check("temperature", celsius)
+        except Refused as exc:
+            self.inputs.refuse("temperature", exc)
+            return []
+        self.inputs.take("temperature")
         self._temperature_samples.append((t, celsius))
         return self._run(self.gate.offer_aux("temperature", t))
 
@@ -145,8 +215,17 @@ class DriverRuntime:
         ``expect_aux``: before the first update, the auxiliary inputs (:data:`AUX_INPUTS`) that will deliver a
         sample stamped like it (their publishers are on the graph), which the first update then waits for in
         lockstep; later updates learn that from the stamps. A sample with the stamp last answered is answered
-        again (``repeat``); an older one is ignored.
+        again (``repeat``); an older one is ignored. A sample whose fields are outside
+        :data:`~twm_driver_emu.interface.ELECTRICAL_FEEDBACK` is refused (counted, reported, no update).
         """
+        try:
+            for name in _FEEDBACK_FIELDS:
+                ELECTRICAL_FEEDBACK.check(name, getattr(fb, name))
+        except Refused as exc:
+            self.inputs.refuse("electrical_feedback", exc)
+            return []
+        self.inputs.take("electrical_feedback")
+        self.latest_feedback_t = fb.t if self.latest_feedback_t is None else max(self.latest_feedback_t, fb.t)
         last = self._last
         if last is not None and fb.t <= last.t:
             return [dataclasses.replace(last, diagnostics=False, repeat=True)] if fb.t == last.t else []
@@ -203,8 +282,36 @@ class DriverRuntime:
                 self.set_diagnostics_period(value)
 
     def inject(self, kind, active, magnitude):
-        """An InjectFault request; returns (success, message)."""
-        return self.driver.inject(kind, active, magnitude)
+        """An InjectFault request, checked (:data:`~twm_driver_emu.interface.INJECT_FAULT`, the magnitude
+        against its fault's :data:`~twm_driver_emu.interface.FAULT_MAGNITUDE` when injecting); returns
+        (success, message)."""
+        try:
+            kind = INJECT_FAULT.check("fault", kind)
+            INJECT_FAULT.check("active", active)
+            magnitude = INJECT_FAULT.check("magnitude", magnitude)
+            if active:
+                field = FAULT_MAGNITUDE[kind]
+                magnitude = field.check(magnitude, f"{INJECT_FAULT.qualified('magnitude')} ({field.text})")
+        except Refused as exc:
+            return False, self.inputs.refuse("inject_fault", exc)
+        self.inputs.take("inject_fault")
+        return self.driver.inject(kind, active, float(magnitude))
+
+    def check_parameters(self, values):
+        """:func:`check_parameters` under the present configuration, counting a refusal; its text or None."""
+        reason = check_parameters(values, self.driver.cfg)
+        if reason:
+            self.inputs.refuse("parameters", reason)
+        else:
+            self.inputs.take("parameters")
+        return reason
+
+    def refusal_diagnostics(self, hardware_id, node_name="twm_driver"):
+        """One ``/diagnostics`` status (DiagnosticStatus fields) per input refused since the last call: level
+        WARN, the refusal as the message (input, field, value, allowed range), the input counts as values."""
+        values = [(k, value_text(v)) for k, v in self.inputs.values().items()]
+        return [{"level": bytes([1]), "name": f"{node_name}: inputs", "message": f"refused: {text}",
+                 "hardware_id": hardware_id, "values": values} for text in self.inputs.reports()]
 
     # -- the update ----------------------------------------------------------------------------------------
 

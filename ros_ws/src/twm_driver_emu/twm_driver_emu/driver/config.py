@@ -11,11 +11,14 @@ measured on the motor model at nominal conditions (each file says which and how)
 """
 
 import dataclasses
-import math
 import pathlib
 from dataclasses import dataclass, field
 
 import yaml
+
+from twm_interface import Refused, did_you_mean
+
+from .settings import SETTINGS
 
 CONFIG_DIR = pathlib.Path(__file__).resolve().parents[1] / "config"
 SCHEMA = "twm-driver-config/1"
@@ -149,16 +152,14 @@ class DriverConfig:
         return out
 
     def with_overrides(self, overrides):
-        """A copy with ``{"section.key": value}`` replaced (types coerced to the field's); unknown keys raise."""
+        """A copy with ``{"section.key": value}`` replaced, each value checked against its declaration
+        (:data:`~.settings.SETTINGS`), then the whole configuration (:meth:`validate`); raises
+        :class:`~twm_interface.Refused` naming the key, the value and what is allowed (unknown keys with the
+        nearest known one)."""
         sections = {sec: {} for sec in self.SECTIONS}
         for key, value in overrides.items():
             sec, _, name = key.partition(".")
-            if sec not in sections:
-                raise KeyError(f"unknown driver setting {key!r}")
-            current = getattr(self, sec)
-            if name not in {f.name for f in dataclasses.fields(current)}:
-                raise KeyError(f"unknown driver setting {key!r}")
-            sections[sec][name] = _coerce(getattr(current, name), value, key)
+            sections[sec][name] = SETTINGS.check(key, value)
         new = {sec: dataclasses.replace(getattr(self, sec), **vals) for sec, vals in sections.items() if vals}
         cfg = dataclasses.replace(self, **new)
         cfg.validate()
@@ -168,50 +169,48 @@ class DriverConfig:
         """The configuration for ``rotor``: its lowest stable frequency and its overrides applied."""
         rotor = rotor or self.rotor
         if rotor not in self.rotors:
-            raise KeyError(f"preset {self.preset!r} has no rotor {rotor!r} (known: {sorted(self.rotors)})")
+            raise Refused("rotor", rotor, f"preset {self.preset} has the rotors {', '.join(self.rotors)}"
+                          + did_you_mean(rotor, self.rotors))
         overrides = {k: v for k, v in (self.rotors[rotor] or {}).items() if k != "lowest_stable_hz"}
         return dataclasses.replace(self, rotor=rotor).with_overrides(overrides)
 
     def validate(self):
-        f, o, t = self.frequency, self.output, self.tracking
+        """Check the relations between settings (each one's own range is checked where it is set); raises
+        :class:`~twm_interface.Refused` naming the setting, its value and the relation."""
+        f, o, s, t, p = self.frequency, self.output, self.supply, self.tracking, self.protection
+
+        def need(ok, key, value, reason):
+            if not ok:
+                raise Refused(key, value, reason)
+
+        need(len(f.band_hz) == 2 and f.band_hz[0] < f.band_hz[1], "frequency.band_hz", list(f.band_hz),
+             "must be [low, high] with low < high")
         lo, hi = f.band_hz
-        if not lo < f.start_hz <= hi:
-            raise ValueError(f"frequency.start_hz {f.start_hz} outside the band {f.band_hz}")
-        if not 0.0 < o.voltage_peak <= o.voltage_limit_peak:
-            raise ValueError("output.voltage_peak must be in (0, voltage_limit_peak]")
+        need(lo < f.start_hz <= hi, "frequency.start_hz", f.start_hz, f"must be in the band ({lo:g}, {hi:g}] Hz")
+        need(lo <= f.default_fixed_hz <= hi, "frequency.default_fixed_hz", f.default_fixed_hz,
+             f"must be in the band [{lo:g}, {hi:g}] Hz")
+        need(o.voltage_peak <= o.voltage_limit_peak, "output.voltage_peak", o.voltage_peak,
+             f"must be <= output.voltage_limit_peak ({o.voltage_limit_peak:g} V)")
+        need(o.min_voltage_peak <= o.voltage_peak, "output.min_voltage_peak", o.min_voltage_peak,
+             f"must be <= output.voltage_peak ({o.voltage_peak:g} V)")
+        need(o.current_limit_a <= o.current_trip_a, "output.current_limit_a", o.current_limit_a,
+             f"must be <= output.current_trip_a ({o.current_trip_a:g} A)")
+        need(s.undervoltage_trip_fraction <= min(s.undervoltage_warn_fraction, s.undervoltage_release_fraction),
+             "supply.undervoltage_trip_fraction", s.undervoltage_trip_fraction,
+             "must be <= the warning and release fractions")
         n = len(t.calibration_speed_rad_s)
-        if n < 2 or len(t.calibration_sensor_v) != n or len(t.calibration_phase_shift_rad) != n:
-            raise ValueError("tracking calibration lists need equal lengths >= 2")
-        if any(b <= a for a, b in zip(t.calibration_speed_rad_s, t.calibration_speed_rad_s[1:], strict=False)):
-            raise ValueError("tracking.calibration_speed_rad_s must increase")
+        for key in ("calibration_sensor_v", "calibration_phase_shift_rad"):
+            need(len(getattr(t, key)) == n, f"tracking.{key}", list(getattr(t, key)),
+                 f"needs as many entries as tracking.calibration_speed_rad_s ({n})")
+        sp = t.calibration_speed_rad_s
+        need(all(b > a for a, b in zip(sp, sp[1:], strict=False)), "tracking.calibration_speed_rad_s", list(sp),
+             "must increase")
         ph = t.calibration_phase_shift_rad
-        if any(b > a for a, b in zip(ph, ph[1:], strict=False)) or ph[0] > 0.0:
-            raise ValueError("tracking.calibration_phase_shift_rad must be <= 0 and non-increasing")
-        for name in ("sweep_rate_hz_per_s", "slew_hz_per_s"):
-            if getattr(f, name) <= 0:
-                raise ValueError(f"frequency.{name} must be > 0")
-        if self.protection.temperature_warn_c >= self.protection.temperature_limit_c:
-            raise ValueError("protection.temperature_warn_c must be below temperature_limit_c")
+        need(all(b <= a for a, b in zip(ph, ph[1:], strict=False)), "tracking.calibration_phase_shift_rad", list(ph),
+             "must be non-increasing")
+        need(p.temperature_warn_c < p.temperature_limit_c, "protection.temperature_warn_c", p.temperature_warn_c,
+             f"must be below protection.temperature_limit_c ({p.temperature_limit_c:g} degC)")
         return self
-
-
-def _coerce(current, value, key):
-    if isinstance(current, bool):
-        if not isinstance(value, bool):
-            raise TypeError(f"{key} must be a bool")
-        return value
-    if isinstance(current, int):
-        if isinstance(value, bool) or int(value) != value:
-            raise TypeError(f"{key} must be an integer")
-        return int(value)
-    if isinstance(current, float):
-        v = float(value)
-        if not math.isfinite(v):
-            raise ValueError(f"{key} must be finite")
-        return v
-    if isinstance(current, tuple):
-        return tuple(float(x) for x in value)
-    return value
 
 
 def available_presets():
