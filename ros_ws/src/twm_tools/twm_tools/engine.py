@@ -26,10 +26,12 @@ import yaml
 
 from twm_driver_emu import outputs as driver_outputs
 from twm_driver_emu.driver import Command, Feedback
-from twm_driver_emu.runtime import AUX_INPUTS, NODE_PARAMETERS, check_durations
+from twm_driver_emu.interface import NODE_PARAMETERS as DRIVER_NODE_PARAMETERS
+from twm_driver_emu.runtime import AUX_INPUTS
 from twm_driver_emu.runtime import from_parameters as driver_runtime
 from twm_model import outputs
-from twm_model.runtime import PARAMETERS, check_parameters
+from twm_model.interface import LOAD_PARAMETERS
+from twm_model.runtime import PARAMETERS
 from twm_model.runtime import from_parameters as motor_runtime
 from twm_tools import cdr
 from twm_tools.bag_writer import BagWriter
@@ -37,7 +39,6 @@ from twm_tools.scenario import (
     FAULTS,
     IDLE_COMMAND,
     LOAD_FIELDS,
-    LOAD_PARAMS,
     Scenario,
     Schedule,
     run_parameters,
@@ -83,11 +84,11 @@ class Plant:
         model_params = {k: v for k, v in model_params.items() if k not in ("mode", "step_sync")}
         try:
             self.motor = motor_runtime({**model_params, "mode": "stepping"})
-        except ValueError as exc:
+        except (ValueError, OSError) as exc:
             raise RunError(f"model: {exc}") from None
         try:
             self.driver, self.config = driver_runtime({k: v for k, v in driver_params.items() if k != "use_sim_time"})
-        except (KeyError, TypeError, ValueError) as exc:
+        except (ValueError, OSError) as exc:
             raise RunError(f"driver: {exc}") from None
         self.parameters = {name: model_params.get(name, default) for name, (default, _) in PARAMETERS.items()}
         self.load = start_load(model_params)
@@ -102,7 +103,7 @@ class Plant:
 
     def outputs(self, t_ns):
         """A :class:`Tick` with the motor's outputs stamped ``t_ns`` (what the model node publishes)."""
-        snapshot = self.motor.sim.snapshot()
+        snapshot = self.motor.snapshot()
         tick = Tick(t_ns, t_ns // 1_000_000_000 + 1e-9 * (t_ns % 1_000_000_000), snapshot)
         header = {"stamp": _stamp(t_ns), "frame_id": ""}
         state, feedback = outputs.motor_state(snapshot), outputs.electrical_feedback(snapshot)
@@ -150,58 +151,61 @@ class Plant:
                 d = driver_outputs.diagnostic_status(update.status, DRIVER_NODE_NAME, self.config.preset)
                 d["values"] = [{"key": k, "value": v} for k, v in d["values"]]
                 tick.messages.append(("/diagnostics", {"header": header, "status": [d]}))
-            rejected = self.motor.command(tick.t_ns, tick.t_ns, drive["enable"], drive["amplitude_a"],
-                                          drive["amplitude_b"], drive["frequency"], drive["phase_b"])
-            if rejected:
+            refused = self.motor.command(tick.t_ns, tick.t_ns, drive["enable"], drive["amplitude_a"],
+                                         drive["amplitude_b"], drive["frequency"], drive["phase_b"])
+            if refused:
                 self._model_diagnostic(tick, self.motor.event_diagnostic(tick.t_ns, force=True))
+        refusals = self.driver.refusal_diagnostics(f"{self.config.preset}-driver-emu", DRIVER_NODE_NAME)
+        if refusals:
+            for d in refusals:
+                d["values"] = [{"key": k, "value": v} for k, v in d["values"]]
+            tick.messages.append(("/diagnostics", {"header": header, "status": refusals}))
 
     def advance(self, tick):
         """The motor's period from the tick on (with the newest drive command stamped at or before it)."""
+        failed = self.motor.failed
         if self.motor.advance(tick.t_ns):
             self._model_diagnostic(tick, self.motor.event_diagnostic(tick.t_ns, force=True))
+        if self.motor.failed and not failed:
+            self._model_diagnostic(tick, self.motor.event_diagnostic(tick.t_ns))
 
     # ---- the upstream's synchronous changes ----------------------------------------------------------------
     def set_load(self, where="set_load", **fields):
         """SetLoad with the fields given (constant_torque, viscous, stiffness, spring_zero, use_topic, inertia);
         the others keep their value."""
-        self.load.update(fields)
-        r = {k: self.load[k] for k in LOAD_FIELDS}
+        request = {k: self.load[k] for k in LOAD_FIELDS} | fields
         try:
-            self.motor.set_load(constant=r["constant_torque"], viscous=r["viscous"], stiffness=r["stiffness"],
-                                spring_zero=r["spring_zero"], use_external=r["use_topic"], inertia=r["inertia"])
+            self.motor.set_load(**request)
         except ValueError as exc:
             raise RunError(f"{where}: set_load refused: {exc}") from None
-        self.set_model_parameters({LOAD_PARAMS[k]: (bool(v) if k == "use_topic" else float(v)) for k, v in r.items()},
-                                  where)
+        self.load = request
+        # as the node: SetLoad also sets the load_* parameters (already applied)
+        self.parameters.update({param: request[name] for param, name in LOAD_PARAMETERS.items()})
 
-    def load_torque(self, value):
-        self.motor.load_torque(float(value))
+    def load_torque(self, value, where="load_torque"):
+        refused = self.motor.load_torque(value)
+        if refused:
+            raise RunError(f"{where}: refused: {refused}")
 
     def set_model_parameters(self, values, where="model parameters"):
-        unknown = [k for k in values if k not in self.parameters]
-        reason = f"parameter {unknown[0]} is not declared" if unknown else check_parameters(values)
+        reason = self.motor.check_parameters(values)
         if reason:
             raise RunError(f"{where}: rejected: {reason}")
         self.motor.set_parameters(values, self.parameters)
         self.parameters.update(values)
 
     def set_driver_parameters(self, values, where="driver parameters"):
-        settings = {k: v for k, v in values.items() if k not in NODE_PARAMETERS}
-        fixed = [k for k in values if k in NODE_PARAMETERS and NODE_PARAMETERS[k][2]]
-        try:
-            reason = f"{fixed[0]} is read-only" if fixed else check_durations(values)
-            if reason is None and settings:
-                self.config = self.config.with_overrides(settings)
-        except (KeyError, TypeError, ValueError) as exc:
-            reason = str(exc)
+        reason = self.driver.check_parameters(values)
         if reason:
             raise RunError(f"{where}: rejected: {reason}")
+        settings = {k: v for k, v in values.items() if k not in DRIVER_NODE_PARAMETERS}
         if settings:
+            self.config = self.config.with_overrides(settings)
             self.driver.set_config(self.config)
         self.driver.set_parameters(values)
 
     def inject(self, kind, active, magnitude=0.0, where="inject_fault"):
-        ok, message = self.driver.inject(int(kind), bool(active), float(magnitude))
+        ok, message = self.driver.inject(kind, active, magnitude)
         if not ok:
             raise RunError(f"{where}: inject_fault refused: {message}")
 
@@ -334,7 +338,7 @@ class Engine:
         if kind == "load":
             plant.set_load(where, **args)
         elif kind == "load_torque":
-            plant.load_torque(args["value"])
+            plant.load_torque(args["value"], where)
             tick.messages.append(("/twm/load_torque", {"data": float(args["value"])}))
         elif kind == "model_params":
             plant.set_model_parameters(args, where)
