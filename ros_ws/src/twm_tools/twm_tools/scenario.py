@@ -20,58 +20,50 @@ A scenario file (``twm_tools/scenarios/<name>.yaml``, or any path)::
       - {fault: {inject: supply_sag, magnitude: 0.3}, wait: 1.0}
       - {fault: {clear: supply_sag}}
 
-Step keys (several may share a step; they apply at the step's time, in the order listed below):
-
-=====================  ====================================================================================
-``at``                 absolute scenario time [s] of the step (not earlier than the current time)
-``enable``             DriverCommand.enable (bool)
-``direction``          +1 / -1
-``speed``              speed setpoint [rad/s]; a negative value also sets direction -1
-``tracking``           amplitude_hold | phase_lock | fixed_frequency
-``speed_mode``         open_loop | via_frequency | via_phase | via_amplitude
-``fixed_frequency``    [Hz] for tracking fixed_frequency
-``load``               {constant_torque, viscous, stiffness, spring_zero, use_topic, inertia}: SetLoad service
-``load_torque``        [N m] published on /twm/load_torque (used when load.use_topic is true)
-``ambient``            model parameter ambient_temperature [degC]
-``cooling``            natural | forced_air (model parameter cooling)
-``cooling_air``        model parameter cooling_air_temperature [degC]
-``fault``              {inject: NAME, magnitude: x} or {clear: NAME}; NAME: sensor_disconnected,
-                       sensor_noisy, supply_sag, phase_lost, amplifier_fault (InjectFault service)
-``reset``              {keep_position: bool} or true: Reset service
-``model_params``       {name: value}: any other model parameters
-``driver_params``      {name: value}: driver parameters
-``note``               text written to the run's event log
-``wait``               advance the scenario time by this many seconds after the step
-=====================  ====================================================================================
+Step keys (several may share a step; they apply at the step's time, in the order of
+:data:`twm_tools.scenario_keys.STEP`, where each key is declared with its unit and range; README's table is
+printed from there). Every value is checked where it is written: a mistake raises :class:`ScenarioError`,
+one line naming the file, the step (numbered from 0) and the field, with the nearest known name for an
+unknown key. Times are finite and at most 24 h (:data:`~twm_model.interface.MAX_DURATION`); a key given
+twice is an error; the presets (model and driver) and every start parameter are checked against the
+installed presets and the nodes' declarations before anything runs.
 """
 
 from __future__ import annotations
 
 import dataclasses
-import difflib
 import pathlib
 from importlib import resources
 from typing import Any
 
-import yaml
-
-SCHEMA = "twm-scenario/1"
-
-TRACKING = {"amplitude_hold": 0, "phase_lock": 1, "fixed_frequency": 2}
-SPEED_MODES = {"open_loop": 0, "via_frequency": 1, "via_phase": 2, "via_amplitude": 3}
-FAULTS = {"sensor_disconnected": 0, "sensor_noisy": 1, "supply_sag": 2, "phase_lost": 3, "amplifier_fault": 4}
-COOLING = ("natural", "forced_air")
-LOAD_FIELDS = ("constant_torque", "viscous", "stiffness", "spring_zero", "use_topic", "inertia")
-# model parameters holding the load at start, by SetLoad field
-LOAD_PARAMS = {
-    "constant_torque": "load_constant_torque", "viscous": "load_viscous", "stiffness": "load_stiffness",
-    "spring_zero": "load_spring_zero", "use_topic": "load_use_topic", "inertia": "load_inertia",
-}
-STEP_KEYS = (
-    "at", "enable", "direction", "speed", "tracking", "speed_mode", "fixed_frequency", "load", "load_torque",
-    "ambient", "cooling", "cooling_air", "fault", "reset", "model_params", "driver_params", "note", "wait",
+from twm_driver_emu.interface import FAULT_MAGNITUDE
+from twm_driver_emu.interface import NODE_PARAMETERS as DRIVER_NODE_PARAMETERS
+from twm_driver_emu.runtime import check_parameters as driver_check_parameters
+from twm_driver_emu.runtime import node_parameters as driver_start_parameters
+from twm_interface import Refused, did_you_mean, unknown_name
+from twm_model.interface import LOAD_PARAMETERS, SET_LOAD
+from twm_model.interface import PARAMETERS as MODEL_PARAMETERS
+from twm_model.interface import check_parameters as model_check_parameters
+from twm_model.interface import start_parameters as model_start_parameters
+from twm_tools import strict_yaml
+from twm_tools.scenario_keys import (
+    FAULT,
+    FAULTS,
+    MAX_FILE_BYTES,
+    RESET,
+    RUNNER_PARAMETERS,
+    SCHEMA,
+    SPEED_MODES,
+    STEP,
+    TOP,
+    TRACKING,
 )
-TOP_KEYS = ("schema", "name", "description", "duration", "model", "driver", "record", "steps")
+
+LOAD_FIELDS = tuple(f.name for f in SET_LOAD)
+#: Model parameters holding the load at start, by SetLoad field.
+LOAD_PARAMS = {name: param for param, name in LOAD_PARAMETERS.items()}
+__all__ = ["FAULTS", "LOAD_FIELDS", "LOAD_PARAMS", "SCHEMA", "SPEED_MODES", "TRACKING", "Event", "Scenario",
+           "ScenarioError", "Schedule", "check_overrides", "load", "packaged", "parse", "run_parameters", "start_load"]
 
 
 class ScenarioError(ValueError):
@@ -107,7 +99,6 @@ class Scenario:
     duration: float
     model: dict
     driver: dict
-    record: dict
     events: list
     source: str  # file path or package resource name
 
@@ -188,182 +179,219 @@ def start_load(model_params):
     return {f: model_params.get(p, False if f == "use_topic" else 0.0) for f, p in LOAD_PARAMS.items()}
 
 
-def _err(where: str, text: str):
-    raise ScenarioError(f"{where}: {text}")
+class _Where:
+    """Where the parser is: the file, and the step (None at the top level); makes its errors."""
+
+    def __init__(self, source):
+        self.source, self.step = source, None
+
+    def error(self, text):
+        at = "" if self.step is None else f"step {self.step}/"
+        return ScenarioError(f"{self.source}: {at}{text}")
+
+    def check(self, field, value, path):
+        """``value`` checked by ``field``, named ``path`` in the error."""
+        try:
+            return field.check(value, path)
+        except Refused as exc:
+            raise self.error(str(exc)) from None
+
+    def keys(self, interface, mapping, prefix=""):
+        """Every key of ``mapping`` known to ``interface``, else an error naming the nearest known one."""
+        for key in mapping:
+            if key not in interface:
+                raise self.error(f"{prefix}{key}: {unknown_name(key, [f.name for f in interface])}")
+
+    def values(self, interface, mapping, prefix=""):
+        """``mapping``'s values, each checked by its field of ``interface`` (unknown keys are errors)."""
+        self.keys(interface, mapping, prefix)
+        return {key: self.check(interface[key], value, f"{prefix}{key}") for key, value in mapping.items()}
 
 
-def _unknown(where, key, allowed):
-    hint = difflib.get_close_matches(str(key), allowed, n=1)
-    _err(where, f"unknown key {key!r}" + (f" (did you mean {hint[0]!r}?)" if hint else f"; allowed: {', '.join(allowed)}"))
-
-
-def _number(where, value, *, minimum=None, integer=False):
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        _err(where, f"must be a number, got {value!r}")
-    if integer and int(value) != value:
-        _err(where, f"must be an integer, got {value!r}")
-    if minimum is not None and value < minimum:
-        _err(where, f"must be >= {minimum}, got {value!r}")
-    return int(value) if integer else float(value)
-
-
-def _bool(where, value):
-    if not isinstance(value, bool):
-        _err(where, f"must be true or false, got {value!r}")
-    return value
-
-
-def _choice(where, value, choices):
-    if value not in choices:
-        _err(where, f"must be one of {', '.join(choices)}, got {value!r}")
-    return value
-
-
-def _mapping(where, value):
-    if not isinstance(value, dict):
-        _err(where, f"must be a mapping, got {type(value).__name__}")
-    return value
-
-
-def _params(where, value):
-    value = _mapping(where, value)
+def _params(where, value, path):
+    """A mapping of parameter names to plain values (bool, number, string, list of numbers)."""
     for k, v in value.items():
-        if not isinstance(k, str) or not isinstance(v, (bool, int, float, str)):
-            _err(f"{where}.{k}", f"a parameter value must be a bool, number or string, got {v!r}")
+        if not isinstance(k, str):
+            raise where.error(f"{path}: a parameter name must be a string, got {k!r}")
+        if not isinstance(v, (bool, int, float, str, list)):
+            raise where.error(f"{path}.{k}: a parameter value must be a bool, number, string or list, got {v!r}")
     return dict(value)
 
 
+def _model_params(where, value, path, start):
+    """Model parameters at ``path``, each checked against its declaration (at start: any but the runner's;
+    later: the run-time ones only)."""
+    params = _params(where, value, path)
+    where.keys(MODEL_PARAMETERS, params, f"{path}.")
+    for key, v in params.items():
+        if key in RUNNER_PARAMETERS:
+            raise where.error(f"{path}.{key}: is set by the runner (mode and duration come from the run)")
+        where.check(MODEL_PARAMETERS[key], v, f"{path}.{key}")
+        if not start and (reason := model_check_parameters({key: v})):
+            raise where.error(f"{path}.{key}: {reason}")
+    return params
+
+
+def _start(where, model, driver):
+    """Check the start parameters as the nodes will (presets and rotors found, every value in range, the
+    settings consistent); returns the driver's configuration. Errors name the top-level section."""
+    step, where.step = where.step, None
+    model, driver = run_parameters(model, driver)
+    try:
+        model_start_parameters(model)
+    except (ValueError, OSError) as exc:
+        raise where.error(f"model (with the changes at t = 0): {exc}") from None
+    try:
+        config = driver_start_parameters(driver)[1]
+    except (ValueError, OSError) as exc:
+        raise where.error(f"driver (with the changes at t = 0): {exc}") from None
+    where.step = step
+    return config
+
+
+def _optional_map(value):
+    return {} if value is None else value
+
+
 def parse(data: Any, source: str = "<scenario>") -> Scenario:
-    """Validate a loaded YAML document and compile it into a timeline of events."""
-    top = _mapping(source, data)
-    for key in top:
-        if key not in TOP_KEYS:
-            _unknown(source, key, TOP_KEYS)
-    if top.get("schema") != SCHEMA:
-        _err(f"{source}.schema", f"must be {SCHEMA!r}, got {top.get('schema')!r}")
-    name = top.get("name")
-    if not isinstance(name, str) or not name.strip() or any(c in name for c in "/\\ "):
-        _err(f"{source}.name", f"must be a non-empty word (used in run directory names), got {name!r}")
-    model = _params(f"{source}.model", top.get("model") or {})
-    driver = _params(f"{source}.driver", top.get("driver") or {})
-    record = _mapping(f"{source}.record", top.get("record") or {})
-    steps = top.get("steps")
-    if not isinstance(steps, list) or not steps:
-        _err(f"{source}.steps", "must be a non-empty list of steps")
+    """Validate a loaded YAML document and compile it into a timeline of events (module docstring)."""
+    where = _Where(source)
+    if not isinstance(data, dict):
+        raise where.error(f"must be a mapping of {', '.join(f.name for f in TOP)}, got {type(data).__name__}")
+    where.keys(TOP, data)
+    if "schema" not in data:
+        raise where.error(f"schema: missing (must be {SCHEMA!r})")
+    where.check(TOP["schema"], data["schema"], "schema")
+    name = where.check(TOP["name"], data.get("name"), "name")
+    if not name.strip() or any(c in name for c in "/\\ \t\n"):
+        raise where.error(f"name = {name!r}: must be a non-empty word (used in run directory names)")
+    description = where.check(TOP["description"], data.get("description") or "", "description")
+    model = _model_params(where, where.check(TOP["model"], _optional_map(data.get("model")), "model"), "model",
+                          start=True)
+    driver = _params(where, where.check(TOP["driver"], _optional_map(data.get("driver")), "driver"), "driver")
+    steps = where.check(TOP["steps"], data.get("steps"), "steps")
+    if not steps:
+        raise where.error("steps: must be a non-empty list of steps")
+    start_model, start_driver = dict(model), dict(driver)  # with the changes made at t = 0 folded in
+    config = None  # the driver's configuration once the start is complete
     t = 0.0
     events: list[Event] = []
 
-    def add(kind, args, step):
-        events.append(Event(t, len(events), kind, args, step))
+    def add(kind, args):
+        events.append(Event(t, len(events), kind, args, where.step))
 
-    for i, raw in enumerate(steps):
-        where = f"{source}.steps[{i}]"
-        step = _mapping(where, raw)
-        for key in step:
-            if key not in STEP_KEYS:
-                _unknown(where, key, STEP_KEYS)
-        if "at" in step:
-            at = _number(f"{where}.at", step["at"], minimum=0.0)
-            if at < t - 1e-12:
-                _err(f"{where}.at", f"{at:g} s is before the current scenario time {t:g} s (steps are in order)")
-            t = at
+    for i, step in enumerate(steps):
+        where.step = i
+        if not isinstance(step, dict):
+            raise where.error(f"must be a mapping of step keys, got {step!r}")
+        value = where.values(STEP, {k: v for k, v in step.items() if not (k == "reset" and v is True)})
+        if step.get("reset") is True:
+            value["reset"] = {}
+        if "at" in value:
+            if value["at"] < t - 1e-12:
+                raise where.error(f"at = {value['at']:g}: before the current scenario time {t:g} s (steps are in "
+                                  "order)")
+            t = value["at"]
+        if t > 0.0 and config is None:
+            config = _start(where, start_model, start_driver)
         command = {}
-        if "enable" in step:
-            command["enable"] = _bool(f"{where}.enable", step["enable"])
-        if "speed" in step:
-            speed = _number(f"{where}.speed", step["speed"])
-            command["speed_setpoint"] = abs(speed)
-            if speed < 0:
+        if "enable" in value:
+            command["enable"] = value["enable"]
+        if "speed" in value:
+            command["speed_setpoint"] = abs(value["speed"])
+            if value["speed"] < 0:
                 command["direction"] = -1
-        if "direction" in step:
-            direction = _number(f"{where}.direction", step["direction"], integer=True)
-            if direction not in (-1, 1):
-                _err(f"{where}.direction", f"must be 1 or -1, got {direction}")
-            if command.get("direction", direction) != direction:
-                _err(f"{where}.direction", "contradicts the sign of speed")
-            command["direction"] = direction
-        if "tracking" in step:
-            command["tracking_mode"] = TRACKING[_choice(f"{where}.tracking", step["tracking"], list(TRACKING))]
-        if "speed_mode" in step:
-            command["speed_mode"] = SPEED_MODES[_choice(f"{where}.speed_mode", step["speed_mode"], list(SPEED_MODES))]
-        if "fixed_frequency" in step:
-            command["fixed_frequency"] = _number(f"{where}.fixed_frequency", step["fixed_frequency"], minimum=0.0)
+        if "direction" in value:
+            if command.get("direction", value["direction"]) != value["direction"]:
+                raise where.error(f"direction = {value['direction']}: contradicts the sign of speed")
+            command["direction"] = value["direction"]
+        if "tracking" in value:
+            command["tracking_mode"] = TRACKING[value["tracking"]]
+        if "speed_mode" in value:
+            command["speed_mode"] = SPEED_MODES[value["speed_mode"]]
+        if "fixed_frequency" in value:
+            band = (config or _start(where, start_model, start_driver)).frequency.band_hz
+            command["fixed_frequency"] = where.check(STEP["fixed_frequency"].within(*band), value["fixed_frequency"],
+                                                     "fixed_frequency")
         if command:
-            add("command", command, i)
-        if "load" in step:
-            load = _mapping(f"{where}.load", step["load"])
-            args = {}
-            for key, value in load.items():
-                if key not in LOAD_FIELDS:
-                    _unknown(f"{where}.load", key, LOAD_FIELDS)
-                if key == "use_topic":
-                    args[key] = _bool(f"{where}.load.use_topic", value)
-                else:
-                    minimum = 0.0 if key in ("viscous", "stiffness", "inertia") else None
-                    args[key] = _number(f"{where}.load.{key}", value, minimum=minimum)
+            add("command", command)
+        if "load" in value:
+            args = where.values(SET_LOAD, value["load"], "load.")
             if not args:
-                _err(f"{where}.load", "give at least one of " + ", ".join(LOAD_FIELDS))
-            add("load", args, i)
-        if "load_torque" in step:
-            add("load_torque", {"value": _number(f"{where}.load_torque", step["load_torque"])}, i)
-        params = {}
-        if "ambient" in step:
-            params["ambient_temperature"] = _number(f"{where}.ambient", step["ambient"], minimum=-273.15)
-        if "cooling" in step:
-            params["cooling"] = _choice(f"{where}.cooling", step["cooling"], COOLING)
-        if "cooling_air" in step:
-            params["cooling_air_temperature"] = _number(f"{where}.cooling_air", step["cooling_air"], minimum=-273.15)
-        if "model_params" in step:
-            params.update(_params(f"{where}.model_params", step["model_params"]))
+                raise where.error("load: give at least one of " + ", ".join(LOAD_FIELDS))
+            add("load", args)
+            if t == 0.0:
+                start_model.update({LOAD_PARAMS[k]: v for k, v in args.items()})
+        if "load_torque" in value:
+            add("load_torque", {"value": value["load_torque"]})
+        params = {key: value[short] for short, key in (("ambient", "ambient_temperature"), ("cooling", "cooling"),
+                                                         ("cooling_air", "cooling_air_temperature")) if short in value}
+        if "model_params" in value:
+            params.update(_model_params(where, value["model_params"], "model_params", start=t == 0.0))
         if params:
-            add("model_params", params, i)
-        if "driver_params" in step:
-            add("driver_params", _params(f"{where}.driver_params", step["driver_params"]), i)
-        if "fault" in step:
-            fault = _mapping(f"{where}.fault", step["fault"])
-            keys = set(fault)
-            if keys == {"clear"}:
-                add("fault", {"name": _choice(f"{where}.fault.clear", fault["clear"], list(FAULTS)), "active": False,
-                              "magnitude": 0.0}, i)
-            elif "inject" in keys and keys <= {"inject", "magnitude"}:
-                fname = _choice(f"{where}.fault.inject", fault["inject"], list(FAULTS))
-                magnitude = _number(f"{where}.fault.magnitude", fault.get("magnitude", 0.0))
-                if fname == "supply_sag" and not 0.0 <= magnitude <= 1.0:
-                    _err(f"{where}.fault.magnitude", "a supply sag is the fraction lost, 0..1")
-                if fname == "phase_lost" and magnitude not in (0.0, 1.0):
-                    _err(f"{where}.fault.magnitude", "phase_lost: 0 for phase A, 1 for phase B")
-                add("fault", {"name": fname, "active": True, "magnitude": magnitude}, i)
+            add("model_params", params)
+            if t == 0.0:
+                start_model.update(params)
+        if "driver_params" in value:
+            args = _params(where, value["driver_params"], "driver_params")
+            if t == 0.0:
+                start_driver.update(args)
             else:
-                _err(f"{where}.fault", "must be {inject: NAME, magnitude: x} or {clear: NAME}")
-        if "reset" in step:
-            value = step["reset"]
-            if value is True:
-                value = {}
-            reset = _mapping(f"{where}.reset", value)
-            if set(reset) - {"keep_position"}:
-                _unknown(f"{where}.reset", next(iter(set(reset) - {"keep_position"})), ["keep_position"])
-            add("reset", {"keep_position": _bool(f"{where}.reset.keep_position", reset.get("keep_position", False))}, i)
-        if "note" in step:
-            add("note", {"text": str(step["note"])}, i)
-        if "wait" in step:
-            t += _number(f"{where}.wait", step["wait"], minimum=0.0)
-    end = t
-    duration = top.get("duration")
-    if duration is None:
-        duration = end
-    duration = _number(f"{source}.duration", duration, minimum=0.0)
-    if duration <= 0.0:
-        _err(f"{source}.duration", "the scenario lasts 0 s: give a duration or wait in the steps")
+                if reason := driver_check_parameters(args, config):
+                    raise where.error(f"driver_params: {reason}")
+                config = config.with_overrides({k: v for k, v in args.items() if k not in DRIVER_NODE_PARAMETERS})
+            add("driver_params", args)
+        if "fault" in value:
+            add("fault", _fault(where, value["fault"]))
+        if "reset" in value:
+            reset = where.values(RESET, value["reset"], "reset.")
+            add("reset", {"keep_position": reset.get("keep_position", False)})
+        if "note" in value:
+            add("note", {"text": value["note"]})
+        if "wait" in value:
+            t += value["wait"]
+    where.step = None
+    if config is None:
+        _start(where, start_model, start_driver)
+    longest = TOP["duration"].high
+    if t > longest:
+        raise where.error(f"steps: they end at {t:g} s, after the longest run ({longest:g} s)")
+    if "duration" in data:
+        duration = where.check(TOP["duration"], data["duration"], "duration")
+    elif t > 0.0:
+        duration = t
+    else:
+        raise where.error("duration: the scenario lasts 0 s: give a duration or wait in the steps")
     late = [e for e in events if e.t > duration + 1e-12]
     if late:
-        _err(f"{source}.steps[{late[0].step}]", f"at {late[0].t:g} s, after the end of the scenario ({duration:g} s)")
-    for key in model:
-        if key in ("mode", "duration", "step_sync"):
-            _err(f"{source}.model.{key}", "is set by the runner (mode and duration come from the run)")
-    return Scenario(
-        name=name, description=str(top.get("description") or "").strip(), duration=duration, model=model,
-        driver=driver, record=dict(record), events=events, source=source,
-    )
+        where.step = late[0].step
+        raise where.error(f"at {late[0].t:g} s: after the end of the scenario ({duration:g} s)")
+    return Scenario(name=name, description=description.strip(), duration=duration, model=model, driver=driver,
+                    events=events, source=source)
+
+
+def check_overrides(scenario: Scenario, model_extra: dict, driver_extra: dict):
+    """Check start parameters given over a scenario's (``twm run --set``) as :func:`parse` checks the file's;
+    raises :class:`ScenarioError` (``--set: ...``)."""
+    where = _Where("--set")
+    _model_params(where, model_extra, "model", start=True)
+    _params(where, driver_extra, "driver")
+    model, driver = Schedule(scenario).start_parameters()
+    _start(where, {**model, **model_extra}, {**driver, **driver_extra})
+
+
+def _fault(where, fault):
+    """The fault event's arguments of a step's ``fault`` mapping."""
+    where.keys(FAULT, fault, "fault.")
+    if set(fault) == {"clear"}:
+        return {"name": where.check(FAULT["clear"], fault["clear"], "fault.clear"), "active": False,
+                "magnitude": 0.0}
+    if "inject" not in fault or "clear" in fault:
+        raise where.error("fault: must be {inject: NAME, magnitude: x} or {clear: NAME}")
+    name = where.check(FAULT["inject"], fault["inject"], "fault.inject")
+    field = FAULT_MAGNITUDE[FAULTS[name]]
+    magnitude = where.check(field, fault.get("magnitude", 0.0), f"fault.magnitude ({name}: {field.text})")
+    return {"name": name, "active": True, "magnitude": float(magnitude)}
 
 
 def packaged() -> list[str]:
@@ -378,14 +406,19 @@ def load(name_or_path) -> Scenario:
     if path.suffix in (".yaml", ".yml") or path.exists():
         if not path.is_file():
             raise ScenarioError(f"{path}: no such scenario file")
-        text, source = path.read_text(), str(path)
+        source = str(path)
+        try:
+            text = strict_yaml.read_text(path, MAX_FILE_BYTES)
+        except strict_yaml.FileError as exc:
+            raise ScenarioError(f"{source}: {exc}") from None
     else:
         resource = resources.files("twm_tools") / "scenarios" / f"{name_or_path}.yaml"
         if not resource.is_file():
-            raise ScenarioError(f"no scenario named {name_or_path!r}; shipped: {', '.join(packaged())} (or give a path)")
+            raise ScenarioError(f"no scenario named {str(name_or_path)!r}{did_you_mean(name_or_path, packaged())}; "
+                                f"shipped: {', '.join(packaged())} (or give a path)")
         text, source = resource.read_text(), f"{name_or_path}.yaml"
     try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ScenarioError(f"{source}: not valid YAML: {exc}") from None
+        data = strict_yaml.load(text)
+    except strict_yaml.FileError as exc:
+        raise ScenarioError(f"{source}: {exc}") from None
     return parse(data, source)

@@ -129,6 +129,7 @@ def run(args):
     try:
         scenario = scenarios.load(args.scenario)
         model, driver = parse_overrides(args.set)
+        scenarios.check_overrides(scenario, model, driver)
     except (scenarios.ScenarioError, ValueError) as exc:
         sys.stderr.write(f"twm run: {exc}\n")
         return 2
