@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/DriverStatus.msg"
   "msg/ElectricalFeedback.msg"
   "msg/MotorState.msg"
+  "msg/ShaftLoad.msg"
   "srv/InjectFault.srv"
   "srv/Reset.srv"
   "srv/SetLoad.srv"
