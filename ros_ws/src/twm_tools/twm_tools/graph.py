@@ -85,16 +85,18 @@ def find_executable(name: str, package: str) -> str:
 
 
 class NodeProcess:
-    """A node executable as a child process in ``namespace``, its parameters ``params`` from a parameters file
-    beside its log ``log_path`` (which keeps them on record)."""
+    """A node executable as a child process in ``namespace``, its parameters ``params`` (for every node of the
+    process) and ``sections`` ({fully qualified node name: parameters}) from a parameters file beside its log
+    ``log_path`` (which keeps them on record)."""
 
-    def __init__(self, name, executable, params, env, log_path, namespace=NAMESPACE):
+    def __init__(self, name, executable, params, env, log_path, namespace=NAMESPACE, sections=None):
         import yaml
 
         self.name = name
         self.log_path = pathlib.Path(log_path)
         self.params_path = self.log_path.with_name(f"{self.log_path.stem}_params.yaml")
-        self.params_path.write_text(yaml.safe_dump({"/**": {"ros__parameters": dict(params)}}, sort_keys=False))
+        document = {node: {"ros__parameters": dict(p)} for node, p in {"/**": params, **(sections or {})}.items()}
+        self.params_path.write_text(yaml.safe_dump(document, sort_keys=False))
         argv = [executable, "--ros-args", "-r", f"__ns:={namespace}", "--params-file", str(self.params_path)]
         self._log = open(self.log_path, "w")
         self.proc = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=self._log, stderr=subprocess.STDOUT, env=env)
@@ -174,10 +176,11 @@ class Graph:
         self.closed = False
 
     # ---- nodes ------------------------------------------------------------------------------------------
-    def start(self, name, executable, package, params, namespace=NAMESPACE):
-        """Start the node executable ``executable`` of ``package`` as process ``name`` with ``params``."""
+    def start(self, name, executable, package, params, namespace=NAMESPACE, sections=None):
+        """Start the node executable ``executable`` of ``package`` as process ``name`` with ``params`` (and
+        ``sections``: parameters by fully qualified node name)."""
         proc = NodeProcess(name, find_executable(executable, package), params, self.env,
-                           self.log_dir / f"{name}.log", namespace)
+                           self.log_dir / f"{name}.log", namespace, sections)
         self.procs.append(proc)
         return proc
 
