@@ -3,6 +3,7 @@ graph: in lockstep with a controller answering each tick it steps exactly as the
 for one motor and for two in their own namespaces; in real time it follows the wall clock."""
 
 import os
+import time
 
 import pytest
 from sensor_msgs.msg import JointState
@@ -95,3 +96,53 @@ def test_in_real_time_the_plant_follows_the_wall_clock_and_the_newest_command(gr
     wall_now = graph.node.get_clock().now().nanoseconds
     assert abs(wall_now - stamps[-1]) < 2e9  # stamped with the wall clock
     assert len(stamps) >= 0.8 * span * 100  # 100 Hz, give or take a busy machine
+
+
+
+def test_a_stamped_shaft_load_acts_from_its_tick_with_its_inertia(graph):
+    """Two motors held by friction, drives off; from t1 each gets a ShaftLoad beyond the friction capacity, b
+    with twice a's inertia (and the rotor's again): both slip from t1 on, not from when the load arrived (it is
+    sent 20 ms of wall time after the tick's DriverCommand, and the plant waits for it), b at half a's rate."""
+    from std_msgs.msg import Header
+
+    from twm_model.physics.realtime import opmap
+    from twm_msgs.msg import ShaftLoad
+
+    constants = opmap.load_or_build("usr60").constants
+    torque, rotor = 1.2 * constants["friction_torque"], constants["rotor_inertia"]
+    inertia = {"a": 100.0 * rotor, "b": 201.0 * rotor}  # with the rotor's: 101 and 202 times it
+    duration, t1, n = 0.4, 0.2, 41
+    out = {ns: _listen(graph, f"/twm/{ns}") for ns in ("a", "b")}
+    pubs = {ns: graph.node.create_publisher(ShaftLoad, f"/twm/{ns}/shaft_load", 100) for ns in ("a", "b")}
+    late = []  # (wall time heard, motor, stamp)
+
+    def send_late():
+        while late and time.monotonic() - late[0][0] >= 0.02:
+            _, ns, stamp = late.pop(0)
+            on = stamp.sec + 1e-9 * stamp.nanosec >= t1 - 1e-9
+            pubs[ns].publish(ShaftLoad(header=Header(stamp=stamp), torque=torque if on else 0.0,
+                                       inertia=inertia[ns] if on else 0.0))
+
+    for ns in ("a", "b"):
+        command = graph.node.create_publisher(DriverCommand, f"/twm/{ns}/driver_command", 100)
+
+        def on_state(msg, ns=ns, command=command):
+            command.publish(DriverCommand(header=msg.header))  # drive off
+            late.append((time.monotonic(), ns, msg.header.stamp))
+
+        graph.node.create_subscription(JointState, f"/twm/{ns}/joint_states", on_state, 100)
+    graph.node.create_timer(0.005, send_late)
+    sync = {"shaft_load_sync": True}
+    plant = graph.start("plant", "twm_plant", "twm_tools", {"duration": duration, "motors": ["a", "b"]},
+                        sections={"/twm/a/twm_model": sync, "/twm/b/twm_model": sync})
+    graph.spin_until(lambda: not plant.alive() and all(len(s) >= n for _, s in out.values()), "both motors", 300,
+                     procs=[])
+    assert plant.proc.returncode == 0
+    k1 = round(t1 * 100)
+    for ns in ("a", "b"):
+        states = [out[ns][1][k * 10_000_000] for k in range(n)]
+        assert all(s.position == 0.0 and s.speed == 0.0 for s in states[: k1 + 1]), ns  # held up to t1
+        assert states[k1 + 1].speed < 0.0, ns  # slipping from t1 on, the way the load pushes
+        assert all(s.load_torque == torque for s in states[k1 + 1:]), ns
+    a, b = (out[ns][1][(n - 1) * 10_000_000].speed for ns in ("a", "b"))
+    assert b / a == pytest.approx(0.5, rel=0.02)  # (torque - friction) / (rotor + load inertia)

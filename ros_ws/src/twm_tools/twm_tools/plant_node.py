@@ -9,14 +9,18 @@ holds the time loop. What the user's stack sees (namespace ``/twm``):
 * ``driver_command`` in; ``driver_status`` and ``/diagnostics`` out, every tick (100 Hz);
 * the model's topics (``motor_state``, ``joint_states``, ``temperature``, ``electrical_feedback``) and the
   driver's ``drive_command``, only while someone subscribes, at ``output_rate`` at most;
-* ``inject_fault`` (driver), ``set_load``, ``reset`` and ``load_torque`` (model), both nodes' parameters.
+* ``inject_fault`` (driver), ``set_load``, ``reset`` and ``load_torque`` (model), both nodes' parameters;
+* ``shaft_load`` (twm_msgs/ShaftLoad, model): a load (torque and inertia) stamped with the time it applies
+  from, added to the SetLoad load. The time loop takes it like the DriverCommands (at each tick the newest
+  stamp wins), so it acts from the tick on, never from its arrival; ``load_torque`` is taken on arrival.
 
 Time (parameter ``mode`` of ``twm_plant``):
 
 * ``lockstep``: headless, deterministic, as fast as the slowest party. The plant owns ``/clock``; at each tick
   t it publishes its outputs stamped t and ``/clock`` t, then waits for the upstream's DriverCommand stamped
-  >= t (a controller answering each tick), applies it and integrates [t, t + Δ). After ``sync_timeout`` [s,
-  wall] without one it goes on with the last command, and says so.
+  >= t (a controller answering each tick) — and, for a motor whose model has ``shaft_load_sync``, for its
+  ``shaft_load`` stamped >= t — applies them and integrates [t, t + Δ). After ``sync_timeout`` [s, wall]
+  without them it goes on with the last ones, and says so.
 * ``realtime``: ticks on the wall clock, stamped with it; the newest command taken applies (with its own
   stamp: the driver's command timeout sees a controller that stopped).
 
@@ -25,6 +29,7 @@ Time (parameter ``mode`` of ``twm_plant``):
 
 from __future__ import annotations
 
+import math
 import sys
 import threading
 import time
@@ -43,11 +48,13 @@ from std_msgs.msg import Float64
 
 from twm_driver_emu.runtime import NODE_PARAMETERS, node_parameters
 from twm_model.node import TakenByTheNode
+from twm_model.runtime import LOAD_PARAMETERS as MODEL_LOAD_FIELDS
 from twm_model.runtime import PARAMETERS as MODEL_PARAMETERS
-from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback, MotorState
+from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback, MotorState, ShaftLoad
 from twm_msgs.srv import InjectFault, Reset, SetLoad
 from twm_tools import cdr
 from twm_tools.engine import IDLE_COMMAND, TOPICS, Plant
+from twm_tools.scenario import LOAD_PARAMS
 from twm_tools.scenario_runner import RunError
 
 #: Parameters of the time loop (node ``twm_plant``): name -> (default, description).
@@ -60,6 +67,10 @@ PLANT_PARAMETERS = {
 }
 #: The model's parameters the plant does not take (its time loop is the plant's).
 NOT_PLANT = ("mode", "step_sync", "step_sync_timeout", "peer_timeout", "duration")
+#: The plant's own parameter of each model node: (name, default, description).
+SHAFT_LOAD_SYNC = ("shaft_load_sync", False, "lockstep: wait at each tick for a shaft_load stamped at it too")
+#: The model runtime's Load field of each SetLoad field.
+LOAD_FIELDS = {field: MODEL_LOAD_FIELDS[param] for field, param in LOAD_PARAMS.items()}
 MODEL_TOPICS = {"motor_state": MotorState, "electrical_feedback": ElectricalFeedback, "joint_states": JointState,
                 "temperature": Temperature, "drive_command": DriveCommand}
 
@@ -78,6 +89,9 @@ class Motor:
         for name, (default, text) in MODEL_PARAMETERS.items():
             if name not in NOT_PLANT:
                 self.model_node.declare_parameter(name, default, ParameterDescriptor(description=text))
+        name, default, text = SHAFT_LOAD_SYNC
+        self.load_sync = self.model_node.declare_parameter(name, default, ParameterDescriptor(description=text,
+                                                                                             read_only=True)).value
         for name, (default, text, read_only) in NODE_PARAMETERS.items():
             self.driver_node.declare_parameter(name, default, ParameterDescriptor(description=text,
                                                                                   read_only=read_only))
@@ -98,6 +112,8 @@ class Motor:
         self.sub_command = self.driver_node.create_subscription(DriverCommand, "driver_command", lambda m: None, 100,
                                                                 callback_group=TakenByTheNode())
         self.model_node.create_subscription(Float64, "load_torque", self._on_load_torque, 10)
+        self.sub_load = self.model_node.create_subscription(ShaftLoad, "shaft_load", lambda m: None, 100,
+                                                            callback_group=TakenByTheNode())
         self.driver_node.create_service(InjectFault, "inject_fault", self._on_inject_fault)
         self.model_node.create_service(SetLoad, "set_load", self._on_set_load)
         self.model_node.create_service(Reset, "reset", self._on_reset)
@@ -105,6 +121,8 @@ class Motor:
         self.driver_node.add_on_set_parameters_callback(self._on_driver_parameters)
         self.command = dict(IDLE_COMMAND)  # the newest DriverCommand's fields
         self.command_ns = -1  # its stamp
+        self.shaft_load = None  # the newest ShaftLoad's (torque [N m], inertia [kg m^2])
+        self.shaft_load_ns = -1  # its stamp
 
     @property
     def nodes(self):
@@ -151,15 +169,25 @@ class Motor:
 
     # ---- one tick ------------------------------------------------------------------------------------------
     def take_commands(self):
-        """Take every DriverCommand received; the newest stamp wins."""
-        sub = self.sub_command
-        with sub.handle:
-            while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
-                msg = taken[0]
-                stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-                if stamp >= self.command_ns:
-                    self.command_ns = stamp
-                    self.command = {k: getattr(msg, k) for k in IDLE_COMMAND}
+        """Take every DriverCommand and ShaftLoad received; of each the newest stamp wins."""
+        for msg, stamp in _take(self.sub_command):
+            if stamp >= self.command_ns:
+                self.command_ns = stamp
+                self.command = {k: getattr(msg, k) for k in IDLE_COMMAND}
+        for msg, stamp in _take(self.sub_load):
+            if stamp >= self.shaft_load_ns:
+                self.shaft_load_ns = stamp  # a refused one answers its tick too
+                if math.isfinite(msg.torque) and math.isfinite(msg.inertia) and msg.inertia >= 0.0:
+                    self.shaft_load = (msg.torque, msg.inertia)
+                else:
+                    self.model_node.get_logger().warn(
+                        f"shaft_load refused (torque {msg.torque} N m, inertia {msg.inertia} kg m^2): the last "
+                        "one holds", throttle_duration_sec=5.0)
+
+    def answered(self, t_ns):
+        """Lockstep: whether the upstream has answered tick ``t_ns`` (its DriverCommand, and its ShaftLoad with
+        ``shaft_load_sync``)."""
+        return self.command_ns >= t_ns and (not self.load_sync or self.shaft_load_ns >= t_ns)
 
     def begin(self, t_ns, k):
         """The motor's outputs at t, published, and into the driver."""
@@ -180,8 +208,17 @@ class Motor:
             n = len(tick.messages)
             self.plant.upstream(tick, dict(self.command), self.command_ns if self.command_ns >= 0 else None)
             self.plant.answer(tick)
+            self._apply_shaft_load()
             self.plant.advance(tick)
         self._publish(k, n, None)
+
+    def _apply_shaft_load(self):
+        """The newest ShaftLoad on top of the SetLoad load, for the period ahead."""
+        if self.shaft_load is not None:
+            torque, inertia = self.shaft_load
+            load = {LOAD_FIELDS[k]: v for k, v in self.plant.load.items()}
+            self.plant.motor.set_load(**{**load, "use_external": bool(load["use_external"]),
+                                         "constant": load["constant"] + torque, "inertia": load["inertia"] + inertia})
 
     def _publish(self, k, start, upto):
         """Publish the tick's messages (as CDR bytes: rclpy's conversion of a message costs more than the
@@ -228,7 +265,7 @@ class PlantProcess:
         self.period_ns = self.motors[0].plant.period_ns
         self.pub_clock = self.node.create_publisher(Clock, "/clock", 10)
         context = self.node.context
-        self._wait_set = _rclpy.WaitSet(len(self.motors), 1, 0, 0, 0, 0, context.handle)
+        self._wait_set = _rclpy.WaitSet(2 * len(self.motors), 1, 0, 0, 0, 0, context.handle)
         self._interrupt = SignalHandlerGuardCondition(context=context)
 
     @property
@@ -236,14 +273,14 @@ class PlantProcess:
         return (self.node, *(n for m in self.motors for n in m.nodes))
 
     def _wait_for_commands(self, t_ns, k):
-        """Lockstep: take commands until every motor has one stamped >= ``t_ns`` (False after
+        """Lockstep: take commands until every motor's upstream has answered ``t_ns`` (False after
         ``sync_timeout``). Every 0.5 s of waiting the tick's outputs go out again, for a controller that joined
         late (the first tick's can go out before discovery has matched it)."""
         deadline = time.monotonic() + self.sync_timeout
         while True:
             for m in self.motors:
                 m.take_commands()
-            waiting = [m for m in self.motors if m.command_ns < t_ns]
+            waiting = [m for m in self.motors if not m.answered(t_ns)]
             if not waiting:
                 return True
             left = deadline - time.monotonic()
@@ -253,6 +290,7 @@ class PlantProcess:
             ws.clear_entities()
             for m in waiting:
                 ws.add_subscription(m.sub_command.handle)
+                ws.add_subscription(m.sub_load.handle)
             ws.add_guard_condition(self._interrupt.handle)
             ws.wait(int(min(left, 0.5) * 1e9))
             if not ws.get_ready_entities("subscription"):
@@ -268,7 +306,7 @@ class PlantProcess:
             if not self._wait_for_commands(t_ns, k):
                 self.node.get_logger().warn(
                     f"no DriverCommand stamped at t = {t_ns * 1e-9:.3f} s within {self.sync_timeout:g} s on "
-                    f"{[m.namespace for m in self.motors if m.command_ns < t_ns]}: going on with the last one",
+                    f"{[m.namespace for m in self.motors if not m.answered(t_ns)]}: going on with the last one",
                     throttle_duration_sec=5.0)
         else:
             for m in self.motors:
@@ -302,6 +340,14 @@ class PlantProcess:
             if self.duration and (t_ns - start) * 1e-9 >= self.duration - 1e-12:
                 return
             k += 1
+
+
+def _take(sub):
+    """(message, stamp [ns]) of each message waiting on ``sub`` (a subscription the time loop takes itself)."""
+    with sub.handle:
+        while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+            msg = taken[0]
+            yield msg, msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
 def _parameter_args(argv):
