@@ -41,7 +41,7 @@ ROSDEP_KEYS = {
 # ROS packages whose import name is the package name
 ROS_PACKAGES = {
     "rclpy", "std_msgs", "std_srvs", "sensor_msgs", "diagnostic_msgs", "rosgraph_msgs", "builtin_interfaces",
-    "ament_index_python", "twm_msgs", "twm_model", "twm_driver_emu", "twm_tools",
+    "ament_index_python", "twm_msgs", "twm_model", "twm_driver_emu", "twm_tools", "twm_joint",
 }  # fmt: skip
 IMPLICIT = {"setuptools"}  # ament_python builds with setuptools; every ROS Python install has it
 
@@ -120,7 +120,7 @@ def test_declared_ros_dependencies_exist_in_this_install(pkg):
             pytest.fail(f"{pkg} depends on {dep.name}, which is not installed in this environment")
 
 
-PURE_CORES = [("twm_model", "physics"), ("twm_driver_emu", "driver")]
+PURE_CORES = [("twm_model", "physics"), ("twm_driver_emu", "driver"), ("twm_joint", "core")]
 
 
 @pytest.mark.parametrize(("pkg", "sub"), PURE_CORES)
@@ -153,9 +153,12 @@ def test_pure_core_does_not_load_ros_when_imported(pkg, sub):
     assert out.stdout.strip() == "[]", f"importing {modules} loads ROS modules: {out.stdout}"
 
 
-@pytest.mark.parametrize("pkg", ["twm_model", "twm_driver_emu"])
+NODE_PACKAGES = {"twm_model", "twm_driver_emu", "twm_joint"}
+
+
+@pytest.mark.parametrize("pkg", sorted(NODE_PACKAGES))
 def test_node_packages_stay_independent(pkg):
-    other = {"twm_model", "twm_driver_emu"} - {pkg}
+    other = NODE_PACKAGES - {pkg}
     forbidden = FORBIDDEN_IN_NODE_PACKAGES | other
     for f in python_files(SRC / pkg / pkg):
         bad = top_level_imports(f) & forbidden

@@ -1,0 +1,1 @@
+"""The joint bridge without ROS: robot files, the arm's dynamics, the joints, the bridge."""
