@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import rclpy
 import rerun as rr
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from matplotlib import image as mpimg
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import serialize_message
@@ -103,6 +104,67 @@ def test_forward_wave_travels_toward_plus_theta_and_is_scaled_to_the_amplitude()
 def test_blueprint_has_the_motor_views():
     bp = blueprint()
     assert bp is not None  # constructing it validates every view and container
+
+
+ROBOT_JOINTS = {"a": "shoulder", "b": "elbow"}  # motor -> joint
+
+
+@pytest.fixture(scope="module")
+def robot_rrd(tmp_path_factory):
+    """A bag of two motors in /twm/a/ and /twm/b/ and their joints' topics, converted."""
+    path = tmp_path_factory.mktemp("rr_robot") / "run"
+    joints = list(ROBOT_JOINTS.values())
+    with BagWriter(path) as writer:
+        for motor in ROBOT_JOINTS:
+            for topic, cls in TOPICS.items():
+                if topic.startswith("/twm/"):
+                    writer.add_topic(topic.replace("/twm/", f"/twm/{motor}/"), ros_types.type_name_of(cls))
+        for topic in ("/twm/joints/ground_truth", "/robot_joint_states"):
+            writer.add_topic(topic, "sensor_msgs/msg/JointState")
+        writer.add_topic("/twm/joints/status", "diagnostic_msgs/msg/DiagnosticArray")
+        for i in range(N):
+            t = T0 + i * PERIOD
+            for motor in ROBOT_JOINTS:
+                for topic in TOPICS:
+                    if topic.startswith("/twm/"):
+                        writer.write(topic.replace("/twm/", f"/twm/{motor}/"), serialize_message(expected(topic, i)), t)
+            state = expected("/twm/joint_states", i)
+            state.name, state.position, state.velocity, state.effort = joints, [0.1 * i, -0.1 * i], [1.0, -1.0], [2.0, 3.0]
+            for topic in ("/twm/joints/ground_truth", "/robot_joint_states"):
+                writer.write(topic, serialize_message(state), t)
+            status = DiagnosticArray(header=state.header, status=[
+                DiagnosticStatus(name=joint, hardware_id=motor, message="m",
+                                 values=[KeyValue(key="state", value="holding" if i < N // 2 else "tracking")])
+                for motor, joint in ROBOT_JOINTS.items()])
+            writer.write("/twm/joints/status", serialize_message(status), t)
+    out = path.parent / "run.rrd"
+    convert(path, out)
+    return out
+
+
+def test_several_motors_and_their_joints_each_get_their_entities_and_a_tab(robot_rrd):
+    rows = read_rrd(robot_rrd)
+    for motor, joint in ROBOT_JOINTS.items():
+        assert rows[f"/motors/{motor}/speed/motor"] == N and rows[f"/motors/{motor}/temperature/sensor"] == N
+        assert rows[f"/motors/{motor}/driver_state/state"] == N and rows[f"/motors/{motor}/wave3d/stator"] > 0
+        for field in ("position", "velocity", "effort"):
+            assert rows[f"/joints/{joint}/{field}/ground_truth"] == N and rows[f"/joints/{joint}/{field}/robot_joint_states"] == N
+        assert rows[f"/joints/{joint}/status"] == 2  # holding, then tracking
+    assert "/speed/motor" not in rows and not any("joint_states" in e and "/motors/" in e for e in rows)
+    logger = RerunLogger(rr.RecordingStream("twm_test_groups"))
+    for motor, joint in ROBOT_JOINTS.items():
+        logger.add("twm_msgs/msg/MotorState", expected("/twm/motor_state", 0), 0, f"/twm/{motor}/motor_state")
+        logger.add("diagnostic_msgs/msg/DiagnosticArray", DiagnosticArray(status=[
+            DiagnosticStatus(name=joint, hardware_id=motor)]), 0, "/twm/joints/status")
+    logger.add("twm_msgs/msg/MotorState", expected("/twm/motor_state", 0), 0, "/twm/c/motor_state")
+    groups = logger.groups()
+    assert groups == [("shoulder", "motors/a", "shoulder"), ("elbow", "motors/b", "elbow"), ("c", "motors/c", None)]
+    tabs = blueprint(groups=groups).root_container.contents[0].contents
+    assert [tab.name for tab in tabs] == ["shoulder", "elbow", "c"]  # one group per joint, then the lone motor
+    origins = [view.origin for view in tabs[0].contents[0].contents]
+    assert origins == ["/joints/shoulder/position", "/joints/shoulder/velocity", "/joints/shoulder/effort",
+                       "/joints/shoulder/status"]
+    assert tabs[0].contents[1].contents[0].origin == "/motors/a/speed"
 
 
 def _image(path):

@@ -1,10 +1,17 @@
 """Rerun: offline conversion of a bag to ``.rrd`` and a live view of a running graph, with a blueprint laid out
-for the motor.
+for the motor, or for each joint and motor of a robot.
 
 Views (the blueprint): speed (motor ground truth, driver setpoint and encoder), torques, input/output power,
 efficiency, temperatures, drive frequency with the driver's resonance estimate and the model's stator
 resonance, sensor-electrode amplitude (what the driver measures, and its target), driver state (a state
 timeline) and a log of driver/diagnostic events; and a 3-D view of the stator and rotor waves.
+
+Several motors (topics ``/twm/<motor>/...``, as ``twm_plant`` and ``twm up`` publish them) go to entities
+``/motors/<motor>/...``, one motor in ``/twm`` to the top level. A robot's joints (the joint bridge's
+JointStates, split by joint name: ``/twm/joints/ground_truth``, ``/twm/joints/setpoint`` and the controller's
+topics) go to ``/joints/<joint>/{position,velocity,effort}/<topic>``, each joint's status
+(``/twm/joints/status``) to the state timeline ``/joints/<joint>/status``. With several motors or joints the
+blueprint has one tab per joint (its joint views and its motor's) and one per motor without a joint.
 
 Timelines, integer nanoseconds: ``time`` (a duration: header stamp minus the first stamp of the run) and
 ``stamp`` (a timestamp: the header stamp itself). Messages without a header use their log/receive time.
@@ -36,6 +43,12 @@ from twm_tools import ros_types
 
 TIME = "time"
 STAMP = "stamp"
+JOINT_STATE = "sensor_msgs/msg/JointState"
+JOINT_STATUS_TOPIC = "/twm/joints/status"
+#: the topics of a motor: /twm/<leaf> (one motor) or /twm/<motor>/<leaf>
+MOTOR_LEAVES = ("motor_state", "electrical_feedback", "joint_states", "temperature", "drive_command", "driver_status",
+                "driver_command", "load_torque", "shaft_load")
+MOTOR_TOPIC = re.compile(rf"^/twm/(?:(?P<motor>[^/]+)/)?(?:{'|'.join(MOTOR_LEAVES)})$")
 DEFAULT_PRESET = "usr60"  # the geometry drawn when a bag names no preset, or one that is not installed
 
 
@@ -122,7 +135,28 @@ SERIES: dict[str, list[Series]] = {
     "std_msgs/msg/Float64": [
         Series("torque/topic", _f("data"), "load torque topic", PURPLE),
     ],
+    "twm_msgs/msg/ShaftLoad": [
+        Series("torque/shaft_load", _f("torque"), "shaft load (e.g. a robot's arm)", CYAN),
+    ],
 }
+#: the joint quantities of a JointState, and the name and colour of each joint topic's line
+JOINT_FIELDS = ("position", "velocity", "effort")
+JOINT_LINES = {"ground_truth": ("true (model)", BLUE), "setpoint": ("target / asked of the driver", GREY),
+               "robot_joint_states": ("state (encoder)", GREEN), "robot_joint_command": ("command", ORANGE)}
+
+
+def viewed(topic: str, type_name: str) -> bool:
+    """Whether the view shows a topic: every twm type it knows, but not a motor's own JointState (its shaft,
+    the encoder input: MotorState has the same)."""
+    if type_name == JOINT_STATE:
+        return not MOTOR_TOPIC.match(topic)
+    return type_name in SERIES or type_name in _EVENT_TYPES
+
+
+def motor_of(topic: str | None) -> str:
+    """The entity prefix of a motor's topic (``motors/<motor>``; '' for one motor in /twm or any other topic)."""
+    m = MOTOR_TOPIC.match(topic or "")
+    return f"motors/{m['motor']}" if m and m["motor"] else ""
 
 
 def motor_geometry(preset: str | None):
@@ -136,7 +170,7 @@ def motor_geometry(preset: str | None):
     return 0.5 * (p.contact_r[0] + p.contact_r[1]), int(p.n_waves)
 
 
-def blueprint(exaggeration: float = 2000.0) -> rrb.Blueprint:
+def _time_series():
     from rerun.encodings import TimeRange, TimeRangeBoundary
 
     whole_run = rrb.TimeAxis(view_range=TimeRange(start=TimeRangeBoundary.infinite(), end=TimeRangeBoundary.infinite()))
@@ -144,47 +178,84 @@ def blueprint(exaggeration: float = 2000.0) -> rrb.Blueprint:
     def ts(origin, name, **kw):  # every plot shows the whole run, wherever the time cursor is
         return rrb.TimeSeriesView(origin=origin, name=name, axis_x=whole_run, **kw)
 
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Vertical(
-                ts("/speed", "Speed [rad/s]: motor, setpoint"),
-                ts("/torque", "Torque [N m]"),
-                ts("/power", "Power [W]: input, output"),
-                ts("/efficiency", "Efficiency [%]"),
+    return ts
+
+
+def _motor_columns(prefix, exaggeration, log=True):
+    """The three columns of a motor's views, its entities under ``/<prefix>`` (the event log in the third)."""
+    ts, o = _time_series(), f"/{prefix}" if prefix else ""
+    third = [
+        rrb.Spatial3DView(
+            origin=f"{o}/wave3d",
+            name=f"Stator and rotor wave (x{exaggeration:g}, phase slowed)",
+            eye_controls=rrb.EyeControls3D(
+                position=(0.0, -0.075, 0.055), look_target=(0.0, 0.0, 0.002), eye_up=(0.0, 0.0, 1.0)
             ),
-            rrb.Vertical(
-                ts("/temperature", "Temperatures [degC]"),
-                ts("/frequency", "Drive frequency and resonance [Hz]"),
-                ts("/sensor", "Sensor amplitude [V]"),
-                rrb.StateTimelineView(origin="/driver_state", name="Driver state"),
-            ),
-            rrb.Vertical(
-                rrb.Spatial3DView(
-                    origin="/wave3d",
-                    name=f"Stator and rotor wave (x{exaggeration:g}, phase slowed)",
-                    eye_controls=rrb.EyeControls3D(
-                        position=(0.0, -0.075, 0.055), look_target=(0.0, 0.0, 0.002), eye_up=(0.0, 0.0, 1.0)
-                    ),
-                ),
-                rrb.Tabs(
-                    ts("/wave", "Wave amplitudes [um]"),
-                    ts("/losses", "Losses [W]"),
-                    ts("/contact", "Contact"),
-                    ts("/drive", "Drive output"),
-                    ts("/electrical", "Terminals"),
-                    ts("/supply", "Supply"),
-                    ts("/command", "Driver command"),
-                    ts("/driver", "Driver state code and faults"),
-                    ts("/model", "Solver status"),
-                ),
-                rrb.TextLogView(origin="/log", name="Events"),
-                row_shares=[3, 2, 1],
-            ),
-            column_shares=[1, 1, 1],
         ),
-        rrb.TimePanel(timeline=TIME, state="collapsed", play_state="following"),
-        collapse_panels=True,
+        rrb.Tabs(
+            ts(f"{o}/wave", "Wave amplitudes [um]"),
+            ts(f"{o}/losses", "Losses [W]"),
+            ts(f"{o}/contact", "Contact"),
+            ts(f"{o}/drive", "Drive output"),
+            ts(f"{o}/electrical", "Terminals"),
+            ts(f"{o}/supply", "Supply"),
+            ts(f"{o}/command", "Driver command"),
+            ts(f"{o}/driver", "Driver state code and faults"),
+            ts(f"{o}/model", "Solver status"),
+        ),
+    ]
+    return [
+        rrb.Vertical(
+            ts(f"{o}/speed", "Speed [rad/s]: motor, setpoint"),
+            ts(f"{o}/torque", "Torque [N m]"),
+            ts(f"{o}/power", "Power [W]: input, output"),
+            ts(f"{o}/efficiency", "Efficiency [%]"),
+        ),
+        rrb.Vertical(
+            ts(f"{o}/temperature", "Temperatures [degC]"),
+            ts(f"{o}/frequency", "Drive frequency and resonance [Hz]"),
+            ts(f"{o}/sensor", "Sensor amplitude [V]"),
+            rrb.StateTimelineView(origin=f"{o}/driver_state", name="Driver state"),
+        ),
+        rrb.Vertical(*third, rrb.TextLogView(origin="/log", name="Events"), row_shares=[3, 2, 1]) if log
+        else rrb.Vertical(*third, row_shares=[3, 2]),
+    ]
+
+
+def _joint_column(joint):
+    ts, o = _time_series(), f"/joints/{joint}"
+    return rrb.Vertical(
+        ts(f"{o}/position", f"{joint}: position [rad]"),
+        ts(f"{o}/velocity", f"{joint}: velocity [rad/s]"),
+        ts(f"{o}/effort", f"{joint}: effort [N m]"),
+        rrb.StateTimelineView(origin=f"{o}/status", name=f"{joint}: status"),
     )
+
+
+def blueprint(exaggeration: float = 2000.0, groups=None) -> rrb.Blueprint:
+    """The layout: one motor's views, or with ``groups`` ([(title, motor prefix or None, joint or None)],
+    :meth:`RerunLogger.groups`) one tab per group (a joint's views beside its motor's) over the event log."""
+    time_panel = rrb.TimePanel(timeline=TIME, state="collapsed", play_state="following")
+    if not groups:
+        return rrb.Blueprint(rrb.Horizontal(*_motor_columns("", exaggeration), column_shares=[1, 1, 1]), time_panel,
+                             collapse_panels=True)
+    tabs = []
+    for title, prefix, joint in groups:
+        columns = ([_joint_column(joint)] if joint else []) + (_motor_columns(prefix, exaggeration, log=False)
+                                                                if prefix else [])
+        tabs.append(rrb.Horizontal(*columns, name=title))
+    return rrb.Blueprint(rrb.Vertical(rrb.Tabs(*tabs), rrb.TextLogView(origin="/log", name="Events"),
+                                      row_shares=[6, 1]), time_panel, collapse_panels=True)
+
+
+@dataclasses.dataclass
+class _MotorView:
+    """What the view remembers of a motor: its driver's state and faults, its wave frames."""
+
+    state: str | None = None
+    faults: tuple | None = None
+    frames: int = 0
+    frame_ns: int | None = None
 
 
 def _stamp_ns(msg):
@@ -202,8 +273,9 @@ def _level(level) -> str:
 class RerunLogger:
     """Turns twm messages into Rerun data on ``rec``; scalar series are batched and sent as columns.
 
-    Call ``add(type_name, msg, fallback_ns)`` per message (in time order) and ``flush()`` to send what is
-    batched (the live view flushes periodically, the conversion at the end).
+    Call ``add(type_name, msg, fallback_ns, topic)`` per message (in time order) and ``flush()`` to send what
+    is batched (the live view flushes periodically, the conversion at the end). The topic places a motor's
+    messages (module docstring); ``groups()`` is the layout of what was seen.
     """
 
     def __init__(
@@ -229,25 +301,46 @@ class RerunLogger:
         self._cos = np.cos(self.n_waves * self.theta)
         self._sin = np.sin(self.n_waves * self.theta)
         self._columns: dict[str, tuple[list, list]] = {}
-        self._frames = 0
-        self._last_frame_ns = None
-        self._last_state = None
-        self._last_faults = None
+        self._motors: dict[str, _MotorView] = {}  # entity prefix -> its state, in the order seen
+        self.joints: dict[str, str] = {}  # joint -> its motor's name ('' if unknown), in the order seen
+        self._joint_state: dict[str, str] = {}
+        self._joint_lines: set[str] = set()
         self._last_diag: dict[str, tuple] = {}
         self.counts: dict[str, int] = {}
-        self._static()
+        self._motor("")
 
     # --- static content -------------------------------------------------------------------------
-    def _static(self):
+    def _motor(self, prefix):
+        """The view state of the motor at entity ``prefix``; its static content logged when first seen."""
+        view = self._motors.get(prefix)
+        if view is not None:
+            return view
+        view = self._motors[prefix] = _MotorView()
+        o = f"{prefix}/" if prefix else ""
         for series in (s for group in SERIES.values() for s in group):
-            self.rec.log(series.entity, rr.SeriesLines(names=series.name, colors=[series.color], widths=1.5), static=True)
-        self.rec.log("/wave3d", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+            self.rec.log(o + series.entity, rr.SeriesLines(names=series.name, colors=[series.color], widths=1.5),
+                         static=True)
+        self.rec.log(f"/{o}wave3d", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
         ring = np.c_[self.radius * np.cos(self.theta), self.radius * np.sin(self.theta), np.zeros_like(self.theta)]
         self.rec.log(
-            "/wave3d/rest",
+            f"/{o}wave3d/rest",
             rr.LineStrips3D([ring, ring + [0.0, 0.0, self.rotor_offset]], colors=[(90, 90, 90)], radii=0.00012),
             static=True,
         )
+        return view
+
+    def groups(self):
+        """The blueprint's groups for what was seen (:func:`blueprint`): one per joint (with its motor's
+        views), one per motor without a joint; None for one motor alone."""
+        motors = [p for p in self._motors if p]
+        if not motors and not self.joints:
+            return None
+        out, used = [], set()
+        for joint, motor in self.joints.items():
+            prefix = f"motors/{motor}" if f"motors/{motor}" in self._motors else None
+            out.append((joint, prefix, joint))
+            used.add(prefix)
+        return out + [(p.split("/", 1)[1], p, None) for p in motors if p not in used]
 
     # --- time --------------------------------------------------------------------------------------
     def _set_time(self, ns: int):
@@ -255,24 +348,29 @@ class RerunLogger:
         self.rec.set_time(STAMP, timestamp=np.datetime64(ns, "ns"))
 
     # --- messages ----------------------------------------------------------------------------------
-    def add(self, type_name: str, msg, fallback_ns: int):
+    def add(self, type_name: str, msg, fallback_ns: int, topic: str | None = None):
         stamp = _stamp_ns(msg)
         ns = stamp if stamp is not None else int(fallback_ns)
         if self.t0 is None:
             self.t0 = ns
         self.counts[type_name] = self.counts.get(type_name, 0) + 1
+        if type_name == JOINT_STATE:
+            self._joint_states(msg, ns, topic or "")
+            return
+        prefix = motor_of(topic)
+        view = self._motor(prefix)
+        o = f"{prefix}/" if prefix else ""
         for series in SERIES.get(type_name, ()):
-            value = float(series.get(msg))
-            if math.isfinite(value):
-                times, values = self._columns.setdefault(series.entity, ([], []))
-                times.append(ns)
-                values.append(value)
+            self._scalar(o + series.entity, ns, float(series.get(msg)))
         if type_name == "twm_msgs/msg/MotorState":
-            self._wave(msg, ns)
+            self._wave(msg, ns, o, view)
         elif type_name == "twm_msgs/msg/DriverStatus":
-            self._driver_events(msg, ns)
+            self._driver_events(msg, ns, o, view)
         elif type_name == "diagnostic_msgs/msg/DiagnosticArray":
-            self._diagnostics(msg, ns)
+            if topic == JOINT_STATUS_TOPIC:
+                self._joint_status(msg, ns)
+            else:
+                self._diagnostics(msg, ns)
         elif type_name == "std_msgs/msg/String":  # the scenario runner's events (JSON with a "text")
             try:
                 text = json.loads(msg.data).get("text") or msg.data
@@ -281,22 +379,57 @@ class RerunLogger:
             self._set_time(ns)
             self.rec.log("/log/scenario", rr.TextLog(f"scenario: {text}", level="INFO"))
 
-    def _driver_events(self, msg, ns):
+    def _scalar(self, entity, ns, value):
+        if math.isfinite(value):
+            times, values = self._columns.setdefault(entity, ([], []))
+            times.append(ns)
+            values.append(value)
+
+    def _driver_events(self, msg, ns, o, view):
         name = msg.state_name or STATE_NAMES.get(msg.state, str(msg.state))
         faults = tuple(msg.active_faults)
-        if name != self._last_state:
+        who = f"driver {o.split('/')[1]}" if o else "driver"
+        if name != view.state:
             self._set_time(ns)
-            self.rec.log("/driver_state/state", rr.StateChange(state=name))
-            previous = self._last_state or "start"
+            self.rec.log(f"/{o}driver_state/state", rr.StateChange(state=name))
             level = "WARN" if name in ("fault", "pullout_recovery", "derated", "timeout") else "INFO"
-            self.rec.log("/log/driver", rr.TextLog(f"driver: {previous} -> {name}", level=level))
-            self._last_state = name
-        if faults != self._last_faults:
-            if faults or self._last_faults:
+            self.rec.log("/log/driver", rr.TextLog(f"{who}: {view.state or 'start'} -> {name}", level=level))
+            view.state = name
+        if faults != view.faults:
+            if faults or view.faults:
                 self._set_time(ns)
-                text = "faults: " + (", ".join(faults) if faults else "cleared")
+                text = f"{who} faults: " + (", ".join(faults) if faults else "cleared")
                 self.rec.log("/log/driver", rr.TextLog(text, level="ERROR" if faults else "INFO"))
-            self._last_faults = faults
+            view.faults = faults
+
+    def _joint_states(self, msg, ns, topic):
+        leaf = topic.rsplit("/", 1)[-1]
+        for i, joint in enumerate(msg.name):
+            self.joints.setdefault(joint, "")
+            for field in JOINT_FIELDS:
+                values = getattr(msg, field)
+                if i >= len(values):
+                    continue
+                entity = f"/joints/{joint}/{field}/{leaf}"
+                if entity not in self._joint_lines:
+                    self._joint_lines.add(entity)
+                    name, color = JOINT_LINES.get(leaf, (leaf, PURPLE))
+                    self.rec.log(entity, rr.SeriesLines(names=name, colors=[color], widths=1.5), static=True)
+                self._scalar(entity, ns, float(values[i]))
+
+    def _joint_status(self, msg, ns):
+        for status in msg.status:
+            joint = status.name
+            if not self.joints.get(joint):
+                self.joints[joint] = status.hardware_id  # the joint bridge names the motor there
+            state = next((kv.value for kv in status.values if kv.key == "state"), status.message)
+            if self._joint_state.get(joint) != state:
+                self._set_time(ns)
+                self.rec.log(f"/joints/{joint}/status", rr.StateChange(state=state))
+                self.rec.log("/log/joints", rr.TextLog(
+                    f"{joint}: {self._joint_state.get(joint, 'start')} -> {state}: {status.message}",
+                    level=_level(status.level)))
+                self._joint_state[joint] = state
 
     def _diagnostics(self, msg, ns):
         for status in msg.status:
@@ -316,14 +449,14 @@ class RerunLogger:
             return np.zeros_like(self.theta)
         return amplitude * np.real(shape * np.exp(1j * phase)) / peak
 
-    def _wave(self, msg, ns):
+    def _wave(self, msg, ns, o, view):
         if self.wave_period_ns is None:
             return
-        if self._last_frame_ns is not None and ns - self._last_frame_ns < self.wave_period_ns:
+        if view.frame_ns is not None and ns - view.frame_ns < self.wave_period_ns:
             return
-        self._last_frame_ns = ns
-        phase = self._frames * self.phase_step
-        self._frames += 1
+        view.frame_ns = ns
+        phase = view.frames * self.phase_step
+        view.frames += 1
         r, th = self.radius, self.theta
         cap = 0.5 * r  # a diverging model must not wreck the view
         ws = np.clip(self.exaggeration * self.wave_shape(msg.stator_modal, msg.stator_amplitude, phase), -cap, cap)
@@ -333,9 +466,9 @@ class RerunLogger:
         marks_angle = msg.position + np.arange(6) * (2 * np.pi / 6)
         marks = np.c_[r * np.cos(marks_angle), r * np.sin(marks_angle), np.full(6, self.rotor_offset + 0.0008)]
         self._set_time(ns)
-        self.rec.log("/wave3d/stator", rr.LineStrips3D([stator], colors=[(70, 150, 255)], radii=0.0004))
-        self.rec.log("/wave3d/rotor", rr.LineStrips3D([rotor], colors=[(255, 150, 40)], radii=0.0004))
-        self.rec.log("/wave3d/rotor_marks", rr.Points3D(marks, colors=[(255, 220, 120)], radii=0.0012))
+        self.rec.log(f"/{o}wave3d/stator", rr.LineStrips3D([stator], colors=[(70, 150, 255)], radii=0.0004))
+        self.rec.log(f"/{o}wave3d/rotor", rr.LineStrips3D([rotor], colors=[(255, 150, 40)], radii=0.0004))
+        self.rec.log(f"/{o}wave3d/rotor_marks", rr.Points3D(marks, colors=[(255, 220, 120)], radii=0.0012))
 
     # --- sending -----------------------------------------------------------------------------------
     def flush(self):
@@ -374,15 +507,18 @@ def convert(bag_path, rrd_path, *, application_id="twm", progress=None, **logger
         rec = rr.RecordingStream(application_id, recording_id=f"twm-{bag.path.name}")
         rec.save(str(rrd_path), default_blueprint=blueprint(logger_options.get("exaggeration", 2000.0)))
         logger = RerunLogger(rec, preset=preset, **logger_options)
-        wanted = [t.name for t in bag.topics.values() if t.type in SERIES or t.type in _EVENT_TYPES]
+        wanted = [t.name for t in bag.topics.values() if viewed(t.name, t.type)]
         total = sum(bag.topics[t].message_count for t in wanted)
         done = 0
         for raw, msg in bag.decoded(wanted):
-            logger.add(raw.type, msg, raw.log_time)
+            logger.add(raw.type, msg, raw.log_time, raw.topic)
             done += 1
             if progress is not None and done % 2000 == 0:
                 progress(done, total)
         logger.flush()
+        groups = logger.groups()
+        if groups:  # several motors or a robot's joints: their layout
+            rec.send_blueprint(blueprint(logger_options.get("exaggeration", 2000.0), groups))
         if progress is not None:
             progress(done, total)
         rec.flush()
@@ -500,7 +636,10 @@ class LiveView:
         from twm_tools.recorder import TWM_TOPICS_REGEX
 
         self.node = node
+        self.rec = rec
+        self.exaggeration = logger_options.get("exaggeration", 2000.0)
         self.logger = RerunLogger(rec, preset=preset, **logger_options)
+        self._groups = None
         self._regex = re.compile(TWM_TOPICS_REGEX)
         self._subs = {}
         self._lock = threading.Lock()
@@ -519,21 +658,26 @@ class LiveView:
             if name in self._subs or not types or not self._regex.search(name):
                 continue
             type_name = ros_types.normalize(types[0])
-            if type_name not in SERIES and type_name not in _EVENT_TYPES:
+            if not viewed(name, type_name):
                 self._subs[name] = None
                 continue
             cls = ros_types.message_class(type_name)
             self._subs[name] = self.node.create_subscription(
-                cls, name, lambda msg, t=type_name: self._on_message(t, msg), 100
+                cls, name, lambda msg, t=type_name, topic=name: self._on_message(t, msg, topic), 100
             )
 
-    def _on_message(self, type_name, msg):
+    def _on_message(self, type_name, msg, topic):
         with self._lock:
-            self.logger.add(type_name, msg, self.node.get_clock().now().nanoseconds)
+            self.logger.add(type_name, msg, self.node.get_clock().now().nanoseconds, topic)
 
     def flush(self):
+        """Send what is batched, and the layout again when more motors or joints have turned up."""
         with self._lock:
             self.logger.flush()
+            groups = self.logger.groups()
+            if groups != self._groups:
+                self._groups = groups
+                self.rec.send_blueprint(blueprint(self.exaggeration, groups))
 
     def close(self):
         for timer in self._timers:
