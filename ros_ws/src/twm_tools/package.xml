@@ -10,6 +10,8 @@
   <!-- the nodes that scenarios run -->
   <exec_depend>twm_model</exec_depend>
   <exec_depend>twm_driver_emu</exec_depend>
+  <!-- robot files (twm up) -->
+  <exec_depend>twm_joint</exec_depend>
 
   <!-- ROS -->
   <exec_depend>rclpy</exec_depend>
