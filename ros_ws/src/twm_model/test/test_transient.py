@@ -246,3 +246,19 @@ def test_switched_off_under_contact_the_shaft_stops_within_milliseconds_without_
     assert min(speeds) >= -1e-5 * running
     assert speeds[-1] == 0.0 and np.abs(sim.stator_modal).max() == 0.0  # stopped and quiet within 10 ms
     assert sim.snapshot().held
+
+
+def test_switched_off_under_a_load_within_the_friction_torque_the_shaft_is_held_not_creeping(usr60):
+    """A load below the friction capacity (gravity on a joint) when the drive goes off: the shaft stops and
+    sticks; the smoothed sliding friction alone would balance the load at a creep speed and never stop."""
+    fric = usr60.constants["friction_torque"]
+    sim = _simulator(usr60)
+    sim.set_load(transient.Load(constant=0.1 * fric))
+    sim.set_drive(_drive(usr60))
+    sim.step(300)
+    assert sim.snapshot().speed > 1.0
+    sim.set_drive(None)
+    sim.step(50)
+    held = sim.snapshot()
+    sim.step(1000)
+    assert held.held and held.speed == 0.0 and sim.snapshot().position == held.position

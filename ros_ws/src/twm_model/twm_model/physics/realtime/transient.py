@@ -55,6 +55,9 @@ N_OUT = 23
 #: Below this fraction of the map's largest amplitude there is no wave: the rotor is held or slides by
 #: plain friction.
 NO_WAVE = 1e-4
+#: Speed scale of the sliding friction's smoothing without a wave (τ = -τ_f tanh(Ω / FRICTION_SMOOTHING))
+#: [rad/s]; slower than this with the load within the friction torque, the shaft sticks (Karnopp's band).
+FRICTION_SMOOTHING = 1e-3
 #: Largest relative change of the stator wave over one envelope step, and the deepest step halving.
 MAX_CHANGE = 0.2
 MAX_SPLIT = 256
@@ -340,7 +343,7 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, out, 
     weight = 1.0
     if major < a_min:  # below the map: blend toward plain sliding friction
         weight = major / a_min
-        smooth = 1e-3
+        smooth = FRICTION_SMOOTHING
         torque = weight * torque - (1.0 - weight) * fric * np.tanh(speed / smooth)
         d_torque = weight * d_torque - (1.0 - weight) * fric / smooth / np.cosh(speed / smooth) ** 2
     if channels.size == 1:  # torque only (speed iterations)
@@ -559,7 +562,7 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, v_a, v_b, 
         if change > MAX_CHANGE * size and splittable:
             h *= 0.5
             continue
-        locked = not wave and (state[LOCKED] > 0.5 or abs(speed) < 1e-9) and abs(t_load) <= fric
+        locked = not wave and (state[LOCKED] > 0.5 or abs(speed) < FRICTION_SMOOTHING) and abs(t_load) <= fric
         new_speed, new_angle = 0.0, angle
         if wave:
             new_speed, new_angle = speed + dy[4], angle + dy[5]
