@@ -26,7 +26,7 @@ def test_defaults_of_a_minimal_robot():
     robot = robot_file.parse(MINIMAL)
     j = robot.joints[0]
     assert (j.motor, j.direction, j.offset, j.speed_mode) == ("j", 1, 0.0, "via_frequency")
-    assert robot.bridge.joint_commands_topic == "/robot_joint_command"
+    assert robot.bridge.joint_commands_topic == "/robot_joint_commands"  # JointStateTopicSystem's source
     assert robot.bridge.joint_states_topic == "/robot_joint_states"
     assert robot.arm is None
 

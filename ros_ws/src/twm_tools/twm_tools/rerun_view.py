@@ -142,7 +142,7 @@ SERIES: dict[str, list[Series]] = {
 #: the joint quantities of a JointState, and the name and colour of each joint topic's line
 JOINT_FIELDS = ("position", "velocity", "effort")
 JOINT_LINES = {"ground_truth": ("true (model)", BLUE), "setpoint": ("target / asked of the driver", GREY),
-               "robot_joint_states": ("state (encoder)", GREEN), "robot_joint_command": ("command", ORANGE)}
+               "robot_joint_states": ("state (encoder)", GREEN), "robot_joint_commands": ("command", ORANGE)}
 
 
 def viewed(topic: str, type_name: str) -> bool:

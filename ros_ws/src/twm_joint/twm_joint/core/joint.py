@@ -41,7 +41,12 @@ class DriveSample:
 @dataclass
 class JointStatus:
     """What a controller can read about a joint: ``state`` (tracking, starting, holding, slipping, saturated,
-    dead_zone, at_limit, derated, fault, off), a level (OK, WARN, ERROR), a message and key values."""
+    dead_zone, at_limit, derated, fault, off), a level (OK, WARN, ERROR), a message and key values.
+
+    ``saturated``/``dead_zone``: driven, the encoder speed has been below/above the speed asked by more than
+    the tolerance for the persistence (the motor cannot do it: the load, the start-up, the lowest speed it
+    runs at); ``slipping``: the drive's output off and the encoder moving (the load beyond the holding torque).
+    """
 
     state: str
     level: int
@@ -185,20 +190,20 @@ class Joint:
                 return JointStatus("slipping", WARN, "drive off and the joint moving: the load exceeds the holding "
                                    "torque", values)
             return JointStatus("holding" if enabled else "off", OK, "drive off, held by friction", values)
-        if sample.state == "derated":
-            return JointStatus("derated", WARN, "the driver derates the motor (over temperature)", values)
-        if sample.state != "tracking":
-            self._slow = self._fast = 0.0
-            return JointStatus("starting", OK, f"driver {sample.state}", values)
         v, s = self.setpoint, self.speed
         tol = limits.speed_tolerance + limits.relative_tolerance * abs(v)
         slow = v != 0.0 and (s * v < 0.0 or abs(s) < abs(v) - tol)
-        fast = abs(s) > abs(v) + tol
-        self._slow = self._slow + self.dt if slow else 0.0
+        fast = v != 0.0 and abs(s) > abs(v) + tol
+        self._slow = self._slow + self.dt if slow else 0.0  # while driven, whatever the driver is doing
         self._fast = self._fast + self.dt if fast else 0.0
         if self._slow >= limits.persistence:
-            return JointStatus("saturated", WARN, f"cannot reach {v:.4g} rad/s (at {s:.4g} rad/s)", values)
+            return JointStatus("saturated", WARN, f"cannot reach {v:.4g} rad/s (at {s:.4g} rad/s, driver "
+                               f"{sample.state})", values)
         if self._fast >= limits.persistence:
             return JointStatus("dead_zone", WARN, f"cannot run as slowly as {v:.4g} rad/s (at {s:.4g} rad/s)",
                                values)
+        if sample.state == "derated":
+            return JointStatus("derated", WARN, "the driver derates the motor (over temperature)", values)
+        if sample.state != "tracking":
+            return JointStatus("starting", OK, f"driver {sample.state}", values)
         return JointStatus("tracking", OK, "tracking", values)

@@ -8,7 +8,7 @@ A robot file (``robots/<name>/robot.yaml``)::
     model: {preset: usr60}            # twm_model parameters of every motor
     driver: {preset: usr60}           # twm_driver parameters of every motor
     bridge:                           # the twm_joint node (all optional)
-      joint_commands_topic: /robot_joint_command
+      joint_commands_topic: /robot_joint_commands  # the plugin's default (its source; its README says ..._command)
       joint_states_topic: /robot_joint_states
       command_timeout: 0.5            # [s] without a valid command: drives off (0: never)
       sync_timeout: 1.0               # [s, wall] lockstep: wait for a command stamped at the tick, then go on
@@ -117,7 +117,7 @@ class ArmSpec:
 
 @dataclass(frozen=True)
 class BridgeSpec:
-    joint_commands_topic: str = "/robot_joint_command"
+    joint_commands_topic: str = "/robot_joint_commands"
     joint_states_topic: str = "/robot_joint_states"
     command_timeout: float = 0.5
     sync_timeout: float = 1.0
