@@ -7,16 +7,21 @@ import signal
 import subprocess
 import sys
 import time
+import xml.etree.ElementTree as ET
 
 import pytest
+import yaml
+from joint_hw_standin import hardware_info
 from sensor_msgs.msg import JointState
 
+from twm_joint.core import robot as robot_file
 from twm_joint.core.robot import RobotError
 from twm_tools.commands import up
 from twm_tools.graph import Graph, find_executable
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-ROBOT = ROOT / "robots" / "two_joint_arm" / "robot.yaml"
+ARM = ROOT / "robots" / "two_joint_arm"
+ROBOT, URDF = ARM / "robot.yaml", ARM / "urdf" / "two_joint_arm.urdf.xacro"
 
 # README: "A robot's joints" (the same code)
 README_CONTROLLER = '''\
@@ -79,6 +84,27 @@ def test_a_bad_robot_file_is_refused_with_its_field(tmp_path):
     bad.write_text("schema: twm-robot/1\nname: r\njoints: {j: {command_interface: torque}}\n")
     with pytest.raises(RobotError, match=r"robot.yaml.joints.j.gear_ratio: is required"):
         up.plan(bad)
+
+
+def test_the_example_urdf_and_controllers_match_its_robot_file():
+    robot = robot_file.load(ROBOT)
+    topic = hardware_info(URDF)
+    assert topic.plugin == "joint_state_topic_hardware_interface/JointStateTopicSystem"
+    assert topic.params["joint_commands_topic"] == robot.bridge.joint_commands_topic
+    assert topic.params["joint_states_topic"] == robot.bridge.joint_states_topic
+    assert float(topic.params["trigger_joint_command_threshold"]) < 0  # a command every cycle (lockstep)
+    assert topic.joints == [(j.name, [j.command_interface]) for j in robot.joints]
+    mock = hardware_info(URDF, mock=True)
+    assert mock.plugin == "mock_components/GenericSystem" and mock.joints == topic.joints
+    for joint in ET.parse(URDF).getroot().findall("joint"):
+        if joint.get("type") == "revolute":
+            spec, limit = robot.joint(joint.get("name")), joint.find("limit")
+            assert (float(limit.get("lower")), float(limit.get("upper"))) == spec.position_limits
+            assert float(limit.get("velocity")) == spec.velocity_limit
+    controllers = yaml.safe_load((ARM / "config" / "ros2_controllers.yaml").read_text())
+    jtc = controllers["joint_trajectory_controller"]["ros__parameters"]
+    assert jtc["joints"] == [j.name for j in robot.joints] and jtc["command_interfaces"] == ["position"]
+    assert controllers["controller_manager"]["ros__parameters"]["update_rate"] == 100  # the motors' tick
 
 
 @pytest.mark.ros

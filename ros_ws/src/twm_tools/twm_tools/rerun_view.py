@@ -330,13 +330,14 @@ class RerunLogger:
         return view
 
     def groups(self):
-        """The blueprint's groups for what was seen (:func:`blueprint`): one per joint (with its motor's
-        views), one per motor without a joint; None for one motor alone."""
+        """The blueprint's groups for what was seen (:func:`blueprint`): one per joint (the joint bridge's, when
+        its status was seen) with its motor's views, one per motor without a joint; None for one motor alone."""
         motors = [p for p in self._motors if p]
         if not motors and not self.joints:
             return None
+        bridged = {j: m for j, m in self.joints.items() if m}  # the bridge's joints (a command may name others)
         out, used = [], set()
-        for joint, motor in self.joints.items():
+        for joint, motor in (bridged or self.joints).items():
             prefix = f"motors/{motor}" if f"motors/{motor}" in self._motors else None
             out.append((joint, prefix, joint))
             used.add(prefix)
