@@ -255,7 +255,12 @@ PENDULUM = {
                          "velocity_limit": 5.0}},
     "arm": {"links": [{"joint": "pivot", "length": 0.3, "mass": 0.5, "payload": 2.5}]},
 }
-T_LIFT, T_PENDULUM_END, LIFT = 1.2, 2.2, 3.0  # [s], [s], [rad/s]
+T_LIFT, T_SLOW, T_PENDULUM_END = 1.2, 2.2, 3.4  # [s]: asked to lift, then to go down slowly, the end
+LIFT, SLOW = 3.0, -0.03  # [rad/s]
+
+
+def pendulum_controller(t, positions):
+    return {"pivot": 0.0 if t < T_LIFT - 1e-9 else LIFT if t < T_SLOW - 1e-9 else SLOW}
 
 
 @pytest.fixture(scope="module")
@@ -266,8 +271,7 @@ def pendulum_run(tmp_path_factory):
     (tmp / "robot.yaml").write_text(yaml.safe_dump(PENDULUM))
     info = HardwareInfo([("pivot", ["velocity"])], {"trigger_joint_command_threshold": "-1"},
                         "joint_state_topic_hardware_interface/JointStateTopicSystem")
-    return run_robot(tmp, tmp / "robot.yaml", info, lambda t, p: {"pivot": 0.0 if t < T_LIFT - 1e-9 else LIFT},
-                     T_PENDULUM_END)
+    return run_robot(tmp, tmp / "robot.yaml", info, pendulum_controller, T_PENDULUM_END)
 
 
 def test_a_load_beyond_the_holding_torque_slips_until_gravity_is_within_it(pendulum_run):
@@ -290,14 +294,28 @@ def test_a_load_beyond_the_holding_torque_slips_until_gravity_is_within_it(pendu
           f"({abs(arm.torques([q], [0.0], [0.0])[0]) / n:.3f} N m)")
 
 
+def _late(run, t_end):
+    return [s["pivot"] for ns, s in sorted(run.status.items()) if t_end - 0.3 <= ns * 1e-9 < t_end - 1e-9]
+
+
 def test_a_joint_asked_for_more_than_its_motor_can_do_says_so(pendulum_run):
     standin, run, _, _ = pendulum_run
-    late = [s["pivot"] for ns, s in sorted(run.status.items()) if ns * 1e-9 >= T_PENDULUM_END - 0.3]
+    late = _late(run, T_SLOW)
     assert all(s[1]["state"] == "saturated" and s[0] == 1 for s in late), late[-1]
     assert "cannot reach 3 rad/s" in late[-1][2]
     assert any(name == "twm_joint: pivot" and "cannot reach" in msg and level == 1
                for ns, level, name, msg in run.diagnostics)
-    speeds = [c.velocity[0] for c in _ticks(standin, T_LIFT, T_PENDULUM_END)]
+    speeds = [c.velocity[0] for c in _ticks(standin, T_LIFT, T_SLOW - 0.01)]
     assert max(speeds) < 0.5 * LIFT  # far from it
     print(f"\nasked for {LIFT:g} rad/s up, the pendulum moved at {min(speeds):.3f} to {max(speeds):.3f} rad/s: "
+          f"{late[-1][2]}")
+
+
+def test_a_joint_asked_for_less_speed_than_its_motor_runs_at_says_so(pendulum_run):
+    standin, run, _, _ = pendulum_run
+    late = _late(run, T_PENDULUM_END)
+    assert all(s[1]["state"] == "dead_zone" and s[0] == 1 for s in late), late[-1]
+    speeds = [c.velocity[0] for c in _ticks(standin, T_PENDULUM_END - 0.3, T_PENDULUM_END)]
+    assert all(v < 2.0 * SLOW for v in speeds)  # the way asked, but more than twice as fast
+    print(f"\nasked for {SLOW:g} rad/s, the pendulum ran at {max(speeds):.3f} to {min(speeds):.3f} rad/s: "
           f"{late[-1][2]}")

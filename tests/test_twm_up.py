@@ -115,7 +115,9 @@ def test_the_readme_controller_drives_the_arm_in_real_time(tmp_path):
     with open(out, "w") as fh:
         twm_up = subprocess.Popen([find_executable("twm", "twm_tools"), "up", str(ROBOT), "--domain-id", domain,
                                    "--logs", str(tmp_path / "logs")], stdout=fh, stderr=subprocess.STDOUT)
-    controller = subprocess.Popen([sys.executable, str(tmp_path / "my_controller.py")])
+    with open(tmp_path / "controller.out", "w") as fh:  # (Ctrl-C ends rclpy.spin with a traceback)
+        controller = subprocess.Popen([sys.executable, str(tmp_path / "my_controller.py")], stdout=fh,
+                                      stderr=subprocess.STDOUT)
     graph = Graph(tmp_path / "watch", domain_id=int(domain), name="readme_watcher")
     states = []
     try:

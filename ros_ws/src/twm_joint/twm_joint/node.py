@@ -20,10 +20,12 @@ Interfaces (``<m>``: each joint's motor):
 * srv ``joints/enable`` (std_srvs/SetBool): drives on or off.
 
 Ticks: when every motor's ``joint_states`` and ``motor_state`` of a stamp t have come (in lockstep also its
-``driver_status`` of the tick before) the states stamped t go out. With ``lockstep`` the answer waits for a
+``driver_status`` of the tick before, for at most 0.5 s) the states stamped t go out. With ``lockstep`` the answer waits for a
 command stamped >= t (a controller answering each tick; a refused command answers too; after the first one,
 at most ``sync_timeout`` [s, wall] of the robot file, then the last command holds), else it goes out at once
-with the newest command. While it waits the states go out again every 0.5 s (for a controller that joined late).
+with the newest command. While it waits the states go out again every 0.5 s (for a controller that joined late);
+when the plant sends a tick already answered again (an answer sent before discovery matched is lost), the
+answer goes out again.
 """
 
 import math
@@ -47,6 +49,7 @@ from twm_msgs.msg import DriverCommand, DriverStatus, MotorState, ShaftLoad
 
 SPEED_MODES = {name: getattr(DriverCommand, f"SPEED_{name.upper()}") for name in robot_file.SPEED_MODES}
 REPEAT_PERIOD = 0.5  # [s, wall] states of a tick sent again while waiting for its command
+STATUS_WAIT = 0.5  # [s, wall] lockstep: how long a tick waits for the drivers' statuses of the tick before
 
 
 def _ns(stamp):
@@ -104,6 +107,8 @@ class JointBridgeNode(Node):
         self.pending = None  # the tick sensed and not yet answered, and its states message
         self.command_ns = -1  # the newest command's stamp
         self.waiting_since = self.repeated_at = 0.0
+        self.status_wait = None  # (tick, since [s, wall]): waiting for the drivers' statuses
+        self.last_answer, self.answered_at = None, 0.0  # the last answer: (tick, [(publisher, message)]), when sent
         self.create_timer(0.05, self._on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))  # wall, even on sim time
         how = "in lockstep (each tick waits for a command stamped at it)" if self.lockstep else "in real time"
         self.get_logger().info(f"{self.robot.name}: joints {', '.join(self.names)} on motors "
@@ -113,9 +118,21 @@ class JointBridgeNode(Node):
     # ---- inputs -----------------------------------------------------------------------------------------
     def _on_motor(self, motor, topic, msg):
         old = getattr(motor, topic)
-        if old is None or _ns(msg.header.stamp) >= _ns(old.header.stamp):
+        stamp = _ns(msg.header.stamp)
+        if old is None or stamp >= _ns(old.header.stamp):
             setattr(motor, topic, msg)
+        if self.last_answer is not None and stamp == self.last_answer[0] and self.pending is None:
+            self._repeat_answer()
         self._sense()
+
+    def _repeat_answer(self):
+        """The plant sent the tick last answered again (it waits for an answer it did not get, e.g. sent before
+        discovery matched): the same answer again, at most every 0.2 s."""
+        now = time.monotonic()
+        if now - self.answered_at >= 0.2:
+            self.answered_at = now
+            for pub, msg in self.last_answer[1]:
+                pub.publish(msg)
 
     def _on_command(self, msg):
         stamp = _ns(msg.header.stamp) or self.get_clock().now().nanoseconds
@@ -134,17 +151,27 @@ class JointBridgeNode(Node):
 
     # ---- ticks ------------------------------------------------------------------------------------------
     def _complete(self):
-        """The stamp of the next tick every motor has reported, or None."""
+        """The stamp of the next tick every motor has reported, or None. In lockstep the drivers' statuses of
+        the tick before are awaited too (for at most ``STATUS_WAIT``: the commands do not depend on them, the
+        joints' statuses do)."""
         stamps = set()
         for motor in self.motors.values():
             if motor.joint_states is None or motor.motor_state is None:
                 return None
             stamps |= {_ns(motor.joint_states.header.stamp), _ns(motor.motor_state.header.stamp)}
-            if self.lockstep and self.sensed_ns >= 0 and (
-                    motor.driver_status is None or _ns(motor.driver_status.header.stamp) < self.sensed_ns):
-                return None
         t = stamps.pop() if len(stamps) == 1 else None
-        return t if t is not None and t > self.sensed_ns else None
+        if t is None or t <= self.sensed_ns:
+            return None
+        stale = [m for m in self.motors.values() if m.driver_status is None
+                 or _ns(m.driver_status.header.stamp) < self.sensed_ns]
+        if self.lockstep and self.sensed_ns >= 0 and stale:
+            if self.status_wait is None or self.status_wait[0] != t:
+                self.status_wait = (t, time.monotonic())
+            if time.monotonic() - self.status_wait[1] < STATUS_WAIT:
+                return None
+            self.get_logger().warn("a driver status of the last tick did not come: the joints' statuses use an "
+                                   "older one", throttle_duration_sec=5.0)
+        return t
 
     def _sense(self):
         if self.pending is not None:
@@ -171,13 +198,15 @@ class JointBridgeNode(Node):
         self.pending = None
         out = self.bridge.answer()
         header = _stamp(t)
-        for motor, fields in out.commands.items():
-            self.commands[motor].publish(DriverCommand(
-                header=header, enable=fields["enable"], direction=fields["direction"],
-                speed_setpoint=float(fields["speed_setpoint"]), speed_mode=SPEED_MODES[fields["speed_mode"]],
-                tracking_mode=DriverCommand.TRACK_AMPLITUDE_HOLD))
-        for motor, (torque, inertia) in out.loads.items():
-            self.loads[motor].publish(ShaftLoad(header=header, torque=float(torque), inertia=float(inertia)))
+        sent = [(self.commands[motor], DriverCommand(
+            header=header, enable=fields["enable"], direction=fields["direction"],
+            speed_setpoint=float(fields["speed_setpoint"]), speed_mode=SPEED_MODES[fields["speed_mode"]],
+            tracking_mode=DriverCommand.TRACK_AMPLITUDE_HOLD)) for motor, fields in out.commands.items()]
+        sent += [(self.loads[motor], ShaftLoad(header=header, torque=float(torque), inertia=float(inertia)))
+                 for motor, (torque, inertia) in out.loads.items()]
+        for pub, msg in sent:
+            pub.publish(msg)
+        self.last_answer, self.answered_at = (t, sent), time.monotonic()
         self.pub_setpoint.publish(JointState(header=header, name=self.names,
                                              position=[float(p) for p, _ in out.targets],
                                              velocity=[float(v) for _, v in out.targets]))
@@ -191,8 +220,10 @@ class JointBridgeNode(Node):
         self._sense()  # the next tick may be complete already (real time)
 
     def _on_timer(self):
-        """Lockstep: the states again for a late controller; the last command after ``sync_timeout``."""
+        """Lockstep: the states again for a late controller; the last command after ``sync_timeout``; a tick
+        that waited long enough for the drivers' statuses."""
         if self.pending is None:
+            self._sense()
             return
         now = time.monotonic()
         timeout = self.robot.bridge.sync_timeout
