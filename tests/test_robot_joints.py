@@ -21,7 +21,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool
 
 from twm_joint.core import robot as robot_file
-from twm_joint.core.arm import Link, PlanarArm
+from twm_joint.core.arm import PlanarArm
 from twm_msgs.msg import DriverStatus, MotorState
 from twm_tools.graph import Graph, find_executable
 
@@ -168,8 +168,7 @@ def test_the_arm_tracks_a_point_to_point_trajectory_on_both_joints(arm_runs):
 def test_the_arm_loads_its_motors_with_gravity_that_changes_with_the_pose(arm_runs):
     standin, run, _, _ = arm_runs[0]
     robot = robot_file.load(ROBOT)
-    arm = PlanarArm([Link.rod(lk.length, lk.mass, lk.com, lk.inertia, lk.payload) for lk in robot.arm.links],
-                    robot.arm.gravity)
+    arm = PlanarArm.of(robot.arm)
     loads = {}
     for t in (0.4, T_END - 0.1):  # at rest: the load is the gravity of the pose
         ns = round(t * 1e9)
@@ -280,7 +279,7 @@ def test_a_load_beyond_the_holding_torque_slips_until_gravity_is_within_it(pendu
     capacity = opmap.load_or_build("usr60").constants["friction_torque"]  # [N m] at the motor
     standin, run, _, _ = pendulum_run
     robot = robot_file.parse(PENDULUM)
-    arm = PlanarArm([Link.rod(0.3, 0.5, payload=2.5)])
+    arm = PlanarArm.of(robot.arm)
     n = robot.joints[0].gear_ratio
     assert arm.torques([0.0], [0.0], [0.0])[0] / n > capacity  # the premise: horizontal, it cannot hold
     states = [s["pivot"][1]["state"] for ns, s in sorted(run.status.items()) if ns * 1e-9 < T_LIFT]

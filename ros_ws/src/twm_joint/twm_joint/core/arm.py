@@ -46,6 +46,11 @@ class PlanarArm:
         self.links = tuple(links)
         self.gravity = float(gravity)
 
+    @classmethod
+    def of(cls, spec):
+        """The arm of a robot file's ``arm:`` (:class:`~.robot.ArmSpec`)."""
+        return cls([Link.rod(lk.length, lk.mass, lk.com, lk.inertia, lk.payload) for lk in spec.links], spec.gravity)
+
     def torques(self, q, qd, qdd, gravity=True):
         """Joint torques [N m] for angles ``q`` [rad], speeds ``qd`` [rad/s] and accelerations ``qdd``
         [rad/s^2] (sequences, one per link); without gravity if ``gravity`` is false."""

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from .arm import Link, PlanarArm
+from .arm import PlanarArm
 from .joint import OK, WARN, Joint
 
 #: /diagnostics at least this often [s of tick time] besides every change.
@@ -59,10 +59,7 @@ class Bridge:
         self.robot = robot
         self.joints = [Joint(spec) for spec in robot.joints]
         self.by_name = {j.spec.name: j for j in self.joints}
-        self.arm = None
-        if robot.arm is not None:
-            self.arm = PlanarArm([Link.rod(lk.length, lk.mass, lk.com, lk.inertia, lk.payload)
-                                  for lk in robot.arm.links], robot.arm.gravity)
+        self.arm = PlanarArm.of(robot.arm) if robot.arm is not None else None
         self.enabled = True
         self.last_command_t = None  # [s]
         self.timed_out = False
