@@ -32,8 +32,8 @@ ARM = ROOT / "robots" / "two_joint_arm"
 ROBOT, URDF = ARM / "robot.yaml", ARM / "urdf" / "two_joint_arm.urdf.xacro"
 T_MOVE, T_END_MOVE, T_OFF, T_END = 0.5, 3.5, 4.5, 5.5  # [s]: trajectory from, to; drives off; the end
 GOAL = {"shoulder": 0.5, "elbow": -0.6}  # [rad] from 0, 0
-BAD = {0.1: (["shoulder", "wrist"], [0.0, 0.0]), 0.2: (["shoulder", "elbow"], [math.nan, 0.0]),
-       0.3: (["shoulder", "elbow"], [2.0, 0.0])}  # at these ticks the controller sends nonsense
+BAD = {0.2: (["shoulder", "wrist"], [0.0, 0.0]), 0.3: (["shoulder", "elbow"], [math.nan, 0.0]),
+       0.4: (["shoulder", "elbow"], [2.0, 0.0])}  # at these ticks the controller sends nonsense
 TOLERANCE = 0.005  # [rad] settled: within this of the goal (2.5x the joints' position-loop tolerance)
 
 
@@ -97,6 +97,9 @@ def run_robot(tmp, robot_path, info, controller, until, *, pause=None, record=Fa
 
             recorder = Recorder(graph.node, tmp / "bag", regex=r"^/twm/|^/diagnostics$|^/robot_joint_",
                                 time_source="header", unique=True)
+        # the plant sends tick 0 again while nobody answers: the run's subscriptions are matched once it came
+        graph.spin_until(lambda: all(0 in states for states in run.motor_state.values()), "the plant's tick 0",
+                         timeout=300.0)
         standin = StandIn(graph.node, info, controller, pause_at=pause[0] if pause else None)
         end = round(until * 1e9)
 
@@ -170,7 +173,7 @@ def test_the_arm_loads_its_motors_with_gravity_that_changes_with_the_pose(arm_ru
     robot = robot_file.load(ROBOT)
     arm = PlanarArm.of(robot.arm)
     loads = {}
-    for t in (0.4, T_END - 0.1):  # at rest: the load is the gravity of the pose
+    for t in (0.15, T_END - 0.1):  # at rest: the load is the gravity of the pose
         ns = round(t * 1e9)
         truth = run.truth[ns - 10_000_000]  # the pose the load of this period was computed from
         gravity = arm.torques(list(truth.position), [0.0, 0.0], [0.0, 0.0])
@@ -178,7 +181,7 @@ def test_the_arm_loads_its_motors_with_gravity_that_changes_with_the_pose(arm_ru
             got = run.motor_state[spec.motor][ns].load_torque
             assert got == pytest.approx(spec.direction * gravity[j] / spec.gear_ratio, rel=1e-9, abs=1e-12)
             loads[(spec.name, t)] = got
-    assert abs(loads[("shoulder", 0.4)] - loads[("shoulder", T_END - 0.1)]) > 1e-3  # moved with the pose
+    assert abs(loads[("shoulder", 0.15)] - loads[("shoulder", T_END - 0.1)]) > 1e-3  # moved with the pose
 
 
 def test_with_the_drives_off_the_arm_holds_under_gravity_by_friction(arm_runs):
@@ -221,8 +224,10 @@ def test_two_runs_are_bit_identical(arm_runs):
         c = a.cycles[ns]
         assert (c.position, c.velocity, c.effort) == (d.position, d.velocity, d.effort), ns
     for motor in run_b.motor_state:
-        for ns, t in run_b.motor_state[motor].items():
-            s = run_a.motor_state[motor][ns]
+        common = run_a.motor_state[motor].keys() & run_b.motor_state[motor].keys()
+        assert len(common) == len(b.cycles), motor
+        for ns in common:
+            s, t = run_a.motor_state[motor][ns], run_b.motor_state[motor][ns]
             assert (s.position, s.speed, s.load_torque, s.stator_temperature) == (
                 t.position, t.speed, t.load_torque, t.stator_temperature), (motor, ns)
 
