@@ -12,6 +12,8 @@
   <exec_depend>twm_driver_emu</exec_depend>
   <!-- the declared inputs and their one checker -->
   <exec_depend>twm_interface</exec_depend>
+  <!-- robot files (twm up) -->
+  <exec_depend>twm_joint</exec_depend>
 
   <!-- ROS -->
   <exec_depend>rclpy</exec_depend>

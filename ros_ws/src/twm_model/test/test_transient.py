@@ -313,3 +313,19 @@ def test_the_default_step_follows_the_ode_through_a_limit_cycle(usr60):
     (m1, s1), (m2, s2) = swings[1e-3], swings[1e-4]
     assert s2 > 0.3  # the limit cycle (a stable operating point settles within 0.5 %)
     assert abs(m1 - m2) < 0.03 * m2 and abs(s1 - s2) < 0.1 * s2
+
+
+def test_switched_off_under_a_load_within_the_friction_torque_the_shaft_is_held_not_creeping(usr60):
+    """A load below the friction capacity (gravity on a joint) when the drive goes off: the shaft stops and
+    sticks; the smoothed sliding friction alone would balance the load at a creep speed and never stop."""
+    fric = usr60.constants["friction_torque"]
+    sim = _simulator(usr60)
+    sim.set_load(transient.Load(constant=0.1 * fric))
+    sim.set_drive(_drive(usr60))
+    sim.step(300)
+    assert sim.snapshot().speed > 1.0
+    sim.set_drive(None)
+    sim.step(50)
+    held = sim.snapshot()
+    sim.step(1000)
+    assert held.held and held.speed == 0.0 and sim.snapshot().position == held.position

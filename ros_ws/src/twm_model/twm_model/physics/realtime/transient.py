@@ -69,6 +69,9 @@ N_LEDGER = 4
 #: Below this fraction of the map's largest amplitude there is no wave: the rotor is held or slides by
 #: plain friction.
 NO_WAVE = 1e-4
+#: Speed scale of the sliding friction's smoothing without a wave (τ = -τ_f tanh(Ω / FRICTION_SMOOTHING))
+#: [rad/s]; slower than this with the load within the friction torque, the shaft sticks (Karnopp's band).
+FRICTION_SMOOTHING = 1e-3
 #: Largest relative change of the stator wave over one envelope step, and the deepest step halving.
 MAX_CHANGE = 0.2
 MAX_SPLIT = 256
@@ -414,7 +417,7 @@ def _contact(maps, freq, temp_r, zc, zs, speed, crest_factor, a_min, fric, passi
     weight = 1.0
     if major < a_min:  # below the map: blend toward plain sliding friction
         weight = major / a_min
-        smooth = 1e-3
+        smooth = FRICTION_SMOOTHING
         torque = weight * torque - (1.0 - weight) * fric * np.tanh(speed / smooth)
         d_torque = weight * d_torque - (1.0 - weight) * fric / smooth / np.cosh(speed / smooth) ** 2
     if jac.shape[0] == 5:
