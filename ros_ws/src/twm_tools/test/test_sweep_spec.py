@@ -196,3 +196,11 @@ def test_the_command_reports_a_bad_file_and_lists_the_runs(tmp_path, capsys):
     lines = capsys.readouterr().out.splitlines()
     ids = [r.id for r in spec.load(path).runs]
     assert [line.split()[:2] for line in lines] == [["0", ids[0]], ["1", ids[1]]] and "ambient=20.0" in lines[1]
+
+
+def test_the_command_reports_a_scheduler_it_cannot_reach(tmp_path, capsys):
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(sweep(grid={"ambient": [10.0]})))
+    assert cli.main(["sweep", str(path), "--scheduler", "nowhere", "-o", str(tmp_path / "out"), "--no-progress"]) == 1
+    assert "twm sweep: no Dask scheduler at 'nowhere'" in capsys.readouterr().err
+    assert not (tmp_path / "out" / "runs").exists()
