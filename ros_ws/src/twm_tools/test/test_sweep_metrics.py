@@ -38,7 +38,7 @@ def test_a_window_measures_only_its_part_and_a_response_still_moving_has_not_set
     assert m["final_speed_rad_s"] == pytest.approx(1.0, abs=1e-6)
     assert m["settling_time_s"] == pytest.approx(0.2 * math.log(50.0), abs=0.011)
     ramp = step_response(T, T, np.zeros_like(T), Settings((0.0, 8.0), band=0.02, steady=1.0))
-    assert math.isnan(ramp["settling_time_s"])
+    assert math.isnan(ramp["settling_time_s"]) and math.isnan(ramp["overshoot_pct"])  # still moving: no final value
     flat = step_response(T, np.ones_like(T), np.ones_like(T), Settings((0.0, 8.0), band=0.02, steady=1.0))
     assert math.isnan(flat["overshoot_pct"]) and math.isnan(flat["settling_time_s"])
 

@@ -6,10 +6,10 @@ commanded speed r(t) (the DriverCommand: ``direction * speed_setpoint``, 0 while
 
 * y0 = y(t0); the final value yf = the mean of y over the last ``steady`` seconds of the window;
 * ``speed_error_rad_s`` = (yf - r(t1)) in the commanded direction: negative when slower than commanded;
-* ``overshoot_pct``: the largest excursion of y beyond yf in the direction of the change yf - y0, in % of
-  |yf - y0| (0 when y never passes yf; NaN when yf = y0);
 * ``settling_time_s``: from t0 until y enters the band yf ± ``band`` |yf - y0| for good (0 when it never
-  leaves it; NaN when it is outside at t1, or yf = y0).
+  leaves it; NaN when it is outside the band at t1, not settled, or yf = y0);
+* ``overshoot_pct``: the largest excursion of y beyond yf in the direction of the change yf - y0, in % of
+  |yf - y0| (0 when y never passes yf; NaN when not settled, as yf is then no final value, or yf = y0).
 
 The rest covers the whole run: peak and final stator and rotor temperatures, the electrical energy into
 the motor and the mechanical energy out (trapezoidal integrals of ``input_power`` and ``output_power``), the
@@ -33,8 +33,8 @@ COLUMNS = {
     "setpoint_rad_s": ("float", "commanded speed r(t1), signed [rad/s]"),
     "final_speed_rad_s": ("float", "final value yf: mean shaft speed over the window's steady part [rad/s]"),
     "speed_error_rad_s": ("float", "yf - r(t1) in the commanded direction [rad/s]"),
-    "overshoot_pct": ("float", "largest excursion beyond yf in the direction of the change, % of |yf - y0|"),
     "settling_time_s": ("float", "time from t0 to entering yf +- band |yf - y0| for good [s]"),
+    "overshoot_pct": ("float", "largest excursion beyond yf in the direction of the change, % of |yf - y0|"),
     "stator_temp_peak_c": ("float", "highest stator temperature [degC]"),
     "stator_temp_final_c": ("float", "stator temperature at the end [degC]"),
     "rotor_temp_peak_c": ("float", "highest rotor temperature [degC]"),
@@ -135,15 +135,10 @@ def step_response(t, y, r, settings: Settings) -> dict:
     direction = -1.0 if setpoint < 0.0 else 1.0
     out = {"setpoint_rad_s": setpoint, "final_speed_rad_s": yf, "speed_error_rad_s": direction * (yf - setpoint)}
     change = yf - float(yw[0])
-    if change == 0.0:
+    outside = np.flatnonzero(np.abs(yw - yf) > settings.band * abs(change))
+    if change == 0.0 or (outside.size and outside[-1] == yw.size - 1):
         return out | {"overshoot_pct": math.nan, "settling_time_s": math.nan}
     excursion = float(np.max((1.0 if change > 0.0 else -1.0) * (yw - yf)))
     out["overshoot_pct"] = 100.0 * max(0.0, excursion) / abs(change)
-    outside = np.flatnonzero(np.abs(yw - yf) > settings.band * abs(change))
-    if outside.size == 0:
-        out["settling_time_s"] = 0.0
-    elif outside[-1] == yw.size - 1:
-        out["settling_time_s"] = math.nan
-    else:
-        out["settling_time_s"] = float(tw[outside[-1] + 1] - t0)
+    out["settling_time_s"] = float(tw[outside[-1] + 1] - t0) if outside.size else 0.0
     return out
