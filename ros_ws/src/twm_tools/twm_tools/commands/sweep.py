@@ -13,7 +13,8 @@ parameters, load, ambient, preset and rotor, scenario step values, as a grid, a 
 format is described in twm_tools/sweep/spec.py) on the in-process engine, each run a Dask task: on an
 embedded LocalCluster of one single-threaded worker process per core by default, or on the Dask cluster of
 --scheduler ADDRESS. Each finished run is recorded under OUTPUT/runs/ at once, so Ctrl-C keeps what finished
-and the same command again runs only the runs not done (runs are addressed by their content). A failed run
+and the same command again runs only the runs not done (runs are addressed by their inputs, not by the
+code: after updating twm-emu, use a new OUTPUT). A failed run
 is recorded with its error and the sweep goes on. At the end: OUTPUT/results.parquet and results.csv (a row
 per run: its overrides and metrics, defined in twm_tools/sweep/metrics.py) and plot.png. Exit status 0 when
 every run succeeded, 1 when some failed, 2 for a bad sweep file, 130 when interrupted."""
@@ -122,7 +123,8 @@ def run(args):
     table = results.table(sweep, records)
     files = results.write(table, out)
     if sweep.plot and table.num_rows:
-        files["plot"] = plots.plot(table, sweep.plot, out / "plot.png", sweep.sampled, title=sweep.name)
+        files["plot"] = plots.plot(table, sweep.plot, out / "plot.png", sweep.sampled,
+                                   title=": ".join(filter(None, (sweep.name, sweep.description))))
     files["run records"] = out / "runs"
     width = max(len(k) for k in files)
     for label, path in files.items():

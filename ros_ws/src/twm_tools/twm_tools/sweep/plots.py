@@ -57,6 +57,8 @@ def plot(results, settings, path, sampled=(), title=""):
 
 def _heatmap(ax, subset, rows, name, x, y, scale):
     xs, ys = _order(r[x] for r in rows), _order(r[y] for r in rows)
+    largest = max(abs(scale[0]), abs(scale[1]))
+    decimals = max(0, 2 - math.floor(math.log10(largest))) if largest > 0 else 0  # 3 digits of the largest
     grid = np.full((len(ys), len(xs)), np.nan)
     text = {}
     for r in subset:
@@ -68,7 +70,7 @@ def _heatmap(ax, subset, rows, name, x, y, scale):
             text[i, j] = "-"
         else:
             grid[i, j] = value
-            text[i, j] = f"{value:.3g}"
+            text[i, j] = f"{value:.{decimals}f}"
     ax.set_facecolor("0.85")
     image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis", vmin=scale[0], vmax=scale[1])
     ax.set_xticks(range(len(xs)), [_label(v) for v in xs], fontsize=7, rotation=45 if len(xs) > 6 else 0)

@@ -40,7 +40,8 @@ class Run:
 def run_id(scenario: Scenario, model: dict, driver: dict, settings: metrics.Settings) -> str:
     """A digest (16 hex digits) of what determines a run's result: the scenario's duration, start parameters
     and timeline, the start parameters over them, and the metric settings (not names, descriptions or
-    files: the same run in two sweeps has the same id)."""
+    files: the same run in two sweeps has the same id). It addresses the inputs, not the code: after a change
+    of twm-emu that changes results, sweep into a new output directory."""
     content = {
         "duration": scenario.duration, "model": scenario.model, "driver": scenario.driver,
         "events": [[e.t, e.kind, e.args] for e in scenario.events], "start": [model, driver],
