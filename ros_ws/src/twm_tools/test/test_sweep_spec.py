@@ -2,6 +2,7 @@
 addressed run ids, and validation errors that name the file, the field and the reason."""
 
 import copy
+import pathlib
 
 import pytest
 import yaml
@@ -12,6 +13,7 @@ from twm_tools import cli
 from twm_tools.sweep import spec
 from twm_tools.sweep.spec import SweepError
 
+ROOT = pathlib.Path(__file__).resolve().parents[4]
 BASE = {
     "schema": "twm-scenario/1", "name": "base", "duration": 4.0,
     "model": {"preset": "usr60", "ambient_temperature": 22.0}, "driver": {"preset": "usr60"},
@@ -204,3 +206,11 @@ def test_the_command_reports_a_scheduler_it_cannot_reach(tmp_path, capsys):
     assert cli.main(["sweep", str(path), "--scheduler", "nowhere", "-o", str(tmp_path / "out"), "--no-progress"]) == 1
     assert "twm sweep: no Dask scheduler at 'nowhere'" in capsys.readouterr().err
     assert not (tmp_path / "out" / "runs").exists()
+
+
+def test_the_shipped_example_sweeps_the_tracking_gain_against_load_and_ambient():
+    s = spec.load(ROOT / "sweeps" / "amplitude_hold_gain.yaml")
+    assert s.axes == ["driver.tracking.amplitude_gain_hz_per_s", "steps[1].load.constant_torque", "ambient"]
+    assert len(s.runs) == 5 * 4 * 3 and {r.scenario.duration for r in s.runs} == {10.0}
+    assert s.plot["x"] == "driver.tracking.amplitude_gain_hz_per_s" and s.plot["facet"] == "ambient"
+    assert {r.metrics.window for r in s.runs} == {(5.0, 10.0)}
