@@ -69,8 +69,8 @@ N_LEDGER = 4
 #: Below this fraction of the map's largest amplitude there is no wave: the rotor is held or slides by
 #: plain friction.
 NO_WAVE = 1e-4
-#: Speed scale of the sliding friction's smoothing without a wave (τ = -τ_f tanh(Ω / FRICTION_SMOOTHING))
-#: [rad/s]; slower than this with the load within the friction torque, the shaft sticks (Karnopp's band).
+#: Speed scale of the sliding friction's smoothing where the wave is below the map, blended into the map's
+#: torque (τ = -τ_f tanh(Ω / FRICTION_SMOOTHING)) [rad/s]; with no wave at all the friction is Coulomb's.
 FRICTION_SMOOTHING = 1e-3
 #: Largest relative change of the stator wave over one envelope step, and the deepest step halving.
 MAX_CHANGE = 0.2
