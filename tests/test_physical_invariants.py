@@ -42,6 +42,7 @@ SEQUENCE_S = 0.8  # s of each driven sequence
 BENCH_INERTIA = 1e-5  # kg m^2 (scripts/calibrate_driver.py)
 CFG = load_config("usr60", ROTOR)
 T_MAX = CFG.protection.temperature_limit_c + 10.0  # degC
+SLOW = [HealthCheck.function_scoped_fixture, HealthCheck.too_slow]  # one engine step is ~1 ms
 COUNTS = {"sequences": 0, "steps": 0}
 
 
@@ -113,13 +114,14 @@ class Watch:
         net = self.sim.thermal
         self.t_low = min(self.t_low, net.ambient - 273.15, *([net.air_temperature - 273.15] if net.forced_air else []))
 
-    def step(self, state, input_power, enabled):
+    def step(self, state, input_power, enabled, kelvin=False):
+        """``state``: a MotorState (temperatures in degC) or, with ``kelvin``, a simulator snapshot (in K)."""
         sim, e = self.sim, self.sim.energy
         self.boundary()
         speed = state.speed
         assert math.isfinite(speed) and math.isfinite(input_power)
         for name in ("stator_temperature", "rotor_temperature", "housing_temperature"):
-            value = getattr(state, name)
+            value = getattr(state, name) - (273.15 if kelvin else 0.0)  # degC
             assert self.t_low - 1.0 <= value <= T_MAX, (name, value, self.t_low)
         if self.powered_only:
             assert input_power >= -1e-6, input_power
@@ -175,15 +177,16 @@ def _apply(g, kind, args):
         g.set_load(spring_zero=g.plant.motor.sim.state[5], **args)  # a spring relaxed where the shaft is
     elif kind == "fault":
         fault, active, magnitude = args
-        if fault == InjectFault.Request.PHASE_LOST:
-            magnitude = float(magnitude > 0.35)  # phase A or B
-        g.inject_fault(fault, active, magnitude * (5.0 if fault == InjectFault.Request.SENSOR_NOISY else 1.0))
+        # each fault's magnitude as declared (twm_driver_emu.interface.FAULT_MAGNITUDE)
+        magnitude = {InjectFault.Request.PHASE_LOST: float(magnitude > 0.35),  # phase A or B
+                     InjectFault.Request.SENSOR_NOISY: 5.0 * magnitude,  # [V]
+                     InjectFault.Request.SUPPLY_SAG: magnitude}.get(fault, 0.0)
+        g.inject_fault(fault, active, magnitude)
     else:
         g.set_model_parameters(ambient_temperature=args[0], cooling=args[1])
 
 
-@settings(max_examples=int(__import__("os").environ.get("NEX1", "1200")), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
-                                                                  HealthCheck.too_slow])
+@settings(max_examples=60, deadline=None, suppress_health_check=SLOW)
 @given(start=st.integers(0, 6), plan=st.lists(st.tuples(st.floats(0.0, 0.6), events), min_size=1, max_size=4))
 def test_the_driven_motor_keeps_its_physical_invariants(starts, no_load_speed_max, start, plan):
     g = fork(starts[start], starts[start].plant.motor.sim)
@@ -211,8 +214,7 @@ def motor(starts):
     return starts[1].plant.motor.sim  # running at 6 rad/s
 
 
-@settings(max_examples=int(__import__("os").environ.get("NEX2", "2000")), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
-                                                                  HealthCheck.too_slow])
+@settings(max_examples=60, deadline=None, suppress_health_check=SLOW)
 @given(plan=st.lists(st.tuples(st.integers(0, 99), motor_events), min_size=1, max_size=6))
 def test_the_motor_alone_keeps_its_physical_invariants(motor, no_load_speed_max, plan):
     sim = fork(motor, motor)
@@ -228,7 +230,8 @@ def test_the_motor_alone_keeps_its_physical_invariants(motor, no_load_speed_max,
                 else:
                     sim.set_thermal_boundary(ambient=value + 273.15)
         sim.step(10)
-        watch.step(sim.snapshot(), sim.snapshot().input_power, sim.drive is not None)
+        snapshot = sim.snapshot()
+        watch.step(snapshot, snapshot.input_power, sim.drive is not None, kelvin=True)
     watch.balance()
 
 

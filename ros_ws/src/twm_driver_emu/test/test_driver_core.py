@@ -300,11 +300,13 @@ def test_reversal_ramps_through_zero_before_the_phase_flips():
 @pytest.mark.parametrize("idle", [1.0, 0.03])  # [s]: at zero output, or while the output still ramps down
 def test_a_restart_from_idle_the_other_way_flips_the_phase_at_zero_output(idle):
     driver, plant, cmd, _ = start(5.0, encoder=True)
-    run(driver, plant, idle, dataclasses.replace(cmd, speed_setpoint=0.0))  # idle: the output ramps to zero
+    idling = run(driver, plant, idle, dataclasses.replace(cmd, speed_setpoint=0.0))  # the output ramps to zero
     log = run(driver, plant, 3.0, dataclasses.replace(cmd, direction=-1))
-    flip = next(i for i, (o, _, _) in enumerate(log) if o.phase_b < 0)
-    assert log[flip][0].amplitude_a == 0.0
-    assert all(o.phase_b == pytest.approx(-math.pi / 2) for o, _, _ in log[flip:] if o.amplitude_a > 0.0)
+    both = idling + log
+    flip = next(i for i, (o, _, _) in enumerate(both) if o.phase_b < 0)
+    assert both[flip - 1][0].amplitude_a == 0.0 or both[flip][0].amplitude_a == 0.0  # it flips from zero output
+    assert all(o.phase_b > 0.0 for o, _, _ in both[:flip])
+    assert all(o.phase_b == pytest.approx(-math.pi / 2) for o, _, _ in both[flip:] if o.amplitude_a > 0.0)
     _, status, snap = log[-1]
     assert status.state == State.TRACKING and status.fault_flags == 0
     assert snap["speed"] < -0.9 * SPEED

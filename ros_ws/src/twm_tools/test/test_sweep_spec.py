@@ -123,23 +123,26 @@ BAD = [
     ({"grid": {"ambient": ["warm"]}}, "s.yaml.grid[ambient][0]: must be a finite number, got 'warm'"),
     ({"grid": {"ambient": [float("nan")]}}, "s.yaml.grid[ambient][0]: must be a finite number, got nan"),
     ({"grid": {"driver.encoder": [1]}}, "s.yaml.grid[driver.encoder][0]: must be true or false, got 1"),
-    ({"grid": {"driver.feedback_timeout": [-1.0]}}, "feedback_timeout must be a float >= 0"),
+    ({"grid": {"driver.feedback_timeout": [-1.0]}}, "twm_driver.feedback_timeout = -1: outside [0, 3600] s"),
     ({"grid": {"driver.frequency.start_hz": [50000.0]}},
-     "s.yaml.grid[driver.frequency.start_hz][0]: frequency.start_hz 50000.0 outside the band"),
-    ({"grid": {"model.load_viscous": [-1.0]}}, "load_viscous must be >= 0"),
+     "s.yaml.grid[driver.frequency.start_hz][0]: driver (with the changes at t = 0): frequency.start_hz = 50000: "
+     "must be in the band"),
+    ({"grid": {"model.load_viscous": [-1.0]}},
+     "s.yaml.grid[model.load_viscous][0]: model.load_viscous = -1: outside [0, 100] N m s/rad"),
     ({"list": [{"ambient": [1, 2]}]}, "s.yaml.list[0][ambient]: an override value must be a boolean, number or string"),
     ({"grid": {"steps[3].speed": [1.0]}}, "s.yaml.grid[steps[3].speed][0]: the scenario has 3 steps"),
-    ({"grid": {"steps[1].load.torque": [1.0]}}, "s.yaml.grid[steps[1].load.torque][0]: s.yaml.scenario.steps[1].load: "
-                                                "unknown key 'torque'"),
-    ({"grid": {"steps[2].at": [1.0]}}, "steps[2].at: 1 s is before the current scenario time 2 s"),
+    ({"grid": {"steps[1].load.torque": [1.0]}}, "s.yaml.grid[steps[1].load.torque][0]: s.yaml.scenario: step 1/load.torque: "
+                                                "unknown"),
+    ({"grid": {"steps[2].at": [1.0]}}, "s.yaml.scenario: step 2/at = 1: before the current scenario time 2 s"),
     ({"grid": {"ambient": [1.0, 2.0]}, "set": {"model.ambient_temperature": 3.0}},
      "s.yaml: model.ambient_temperature and ambient set the same thing"),
     ({"grid": {"ambient": [1.0, 2.0]}, "list": [{"ambient": 3.0}]}, "s.yaml: ambient is given in two places"),
     ({"grid": {"steps[1].load.constant_torque": [0.2]}, "list": [{"steps[1].load.viscous": 0.0}],
       "set": {"model.cooling": "natural"}}, None),  # two fields of one step: fine
     ({"list": [{"driver.noise_seed": 1}, {"driver.noise_seed": "x"}]}, "must be an integer, got 'x'"),
-    ({"list": [{"preset": "usr61"}]}, "s.yaml: run 0 (preset='usr61'): model: unknown preset 'usr61'"),
-    ({"list": [{"rotor": "0.2"}]}, "s.yaml: run 0 (rotor='0.2'): model: usr60: unknown rotor '0.2'"),
+    ({"list": [{"preset": "usr61"}]},
+     "s.yaml.list[0][preset]: model (with the changes at t = 0): twm_model.preset = 'usr61': one of"),
+    ({"list": [{"rotor": "0.2"}]}, "s.yaml.list[0][rotor]: model (with the changes at t = 0): usr60: unknown rotor '0.2'"),
     ({"list": [{"ambient": 1.0}, {"ambient": 1}]}, "s.yaml: runs 0 and 1 are the same run (ambient=1.0)"),
     ({"random": {"samples": 2, "axes": {"ambient": {"uniform": [1.0, 2.0]}}}}, "s.yaml.random.seed: is required"),
     ({"random": {"samples": 2, "seed": 1, "axes": {"ambient": {"uniform": [2.0, 1.0]}}}},
@@ -168,7 +171,7 @@ def test_mistakes_name_the_file_the_field_and_the_reason(fields, message):
 def test_a_mistake_in_the_base_scenario_is_reported_in_its_terms():
     doc = sweep()
     doc["scenario"]["steps"][0]["speed"] = "fast"
-    with pytest.raises(SweepError, match=r"s.yaml.scenario.steps\[0\].speed: must be a number, got 'fast'"):
+    with pytest.raises(SweepError, match=r"s.yaml.scenario: step 0/speed = 'fast': must be a number"):
         spec.parse(doc, "s.yaml")
 
 

@@ -88,8 +88,9 @@ class OutputStage:
                 self.foldback = foldback = min(1.0, foldback + 0.5 * dt)
             self.current_limited = foldback < 1.0
         self.v_max = v_max = min(o.voltage_limit_peak, cfg.supply.boost_gain * v_bus) * foldback
-        # the sign of the phase flips only at zero output: while a flip is due the output ramps down to it
-        flip = math.copysign(1.0, phase_target) != math.copysign(1.0, self.phase)
+        # the sign of the phase flips only at zero output: from zero it takes the new sign at once, while
+        # running the output ramps down to zero first
+        flip = not was_off and math.copysign(1.0, phase_target) != math.copysign(1.0, self.phase)
         wanted = 0.0 if flip else max(0.0, v_target)
         self.saturated = wanted > v_max + 1e-9
         self.amplitude = amplitude = min(rate_limit(self.amplitude, min(wanted, v_max), o.amplitude_slew_v_per_s, dt),

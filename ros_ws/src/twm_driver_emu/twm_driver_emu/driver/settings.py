@@ -107,6 +107,13 @@ SETTINGS = Interface("", [
     _f("protection.sensor_open_time_s", "s", 0.0, 3600.0, "... for this long", low_open=True),
     _f("protection.sensor_open_noise_v", "V", 0.0, 100.0, "pick-up an open sensor input reads (rms)"),
     _f("protection.noise_warn_fraction", "", 0.0, 10.0, "sensor noise std above this x amplitude: sensor_noisy"),
+    _f("protection.vibration_limit_ratio", "", 1.0, 100.0, "sensor amplitude above this x the largest calibrated "
+       "one: stall", low_open=True),
+    _f("protection.vibration_limit_time_s", "s", 0.0, 3600.0, "... for this long", low_open=True),
+    _f("protection.instability_current_fraction", "", 0.0, 1.0, "phase-current scatter above this x its amplitude: "
+       "squeal (contact instability)", low_open=True),
+    _f("protection.instability_time_s", "s", 0.0, 3600.0, "... for this long", low_open=True),
+    _f("protection.instability_margin_hz", "Hz", 0.0, 1e4, "the floor is raised this far above where it squealed"),
     _f("protection.phase_loss_ratio", "", 0.0, 1.0, "one phase's current/voltage below this x the other's: "
        "phase_lost"),
     _f("protection.phase_loss_time_s", "s", 0.0, 3600.0, "... for this long", low_open=True),

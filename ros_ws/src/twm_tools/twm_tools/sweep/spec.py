@@ -71,9 +71,9 @@ from importlib import resources
 import numpy as np
 import yaml
 
-from twm_driver_emu.runtime import NODE_PARAMETERS, check_durations, node_parameters
+from twm_driver_emu.runtime import NODE_PARAMETERS, node_parameters
 from twm_model.physics.structure.presets import load_preset
-from twm_model.runtime import PARAMETERS, RUNTIME_PARAMETERS, check_parameters
+from twm_model.runtime import PARAMETERS
 from twm_tools import scenario
 from twm_tools.scenario import LOAD_FIELDS, LOAD_PARAMS, ScenarioError, Schedule, run_parameters
 from twm_tools.sweep import metrics
@@ -226,10 +226,10 @@ class _Values:
     def __init__(self, document, source):
         self.document, self.source = document, source
         try:
-            base = scenario.parse(copy.deepcopy(document), source)
+            self.base = scenario.parse(copy.deepcopy(document), source)
         except ScenarioError as exc:
             raise SweepError(str(exc)) from None
-        _, driver = run_parameters(*Schedule(base).start_parameters())
+        _, driver = run_parameters(*Schedule(self.base).start_parameters())
         self.config = _driver_config(source, driver["preset"], driver.get("rotor", ""))
         self.steps = len(document["steps"])
         self.checked = {}
@@ -259,23 +259,16 @@ class _Values:
             if name not in PARAMETERS or name in RUNNER_SET:
                 _unknown(where, "model parameter", name, [n for n in PARAMETERS if n not in RUNNER_SET])
             value = _typed(where, value, PARAMETERS[name][0])
-            reason = check_parameters({name: value}) if name in RUNTIME_PARAMETERS else None
-        elif name in NODE_PARAMETERS:
-            value = _typed(where, value, NODE_PARAMETERS[name][0])
-            reason = check_durations({name: value})
         else:
             settings = self.config.flat()
-            if name not in settings:
+            if name not in NODE_PARAMETERS and name not in settings:
                 _unknown(where, "driver parameter", name, [*NODE_PARAMETERS, *settings], hint_only=True)
-            if isinstance(settings[name], float) and isinstance(value, int) and not isinstance(value, bool):
-                value = float(value)
-            try:
-                self.config.with_overrides({name: value})
-                reason = None
-            except (KeyError, TypeError, ValueError) as exc:
-                reason = exc.args[0] if exc.args else type(exc).__name__
-        if reason:
-            _err(where, reason)
+            value = _typed(where, value, NODE_PARAMETERS[name][0] if name in NODE_PARAMETERS else settings[name])
+        extra = {name: value}
+        try:  # as twm run --set checks it: the nodes' declarations, the presets, the settings' relations
+            scenario.check_overrides(self.base, extra if node == "model" else {}, extra if node == "driver" else {})
+        except ScenarioError as exc:
+            _err(where, str(exc).removeprefix("--set: "))
         return value
 
 
