@@ -19,11 +19,11 @@ rotors:
   "0.105": {lowest_stable_hz: 40100.0}   # "would not run below 40.1kHz" (4.1)
   "0.115":                               # "could be driven stably at 40.5kHz" (4.1); Figure 3.41's rotor
     lowest_stable_hz: 40500.0
-    frequency.nominal_resonance_hz: 39091.2  # model: scripts/calibrate_driver.py, 22 degC
-    tracking.calibration_speed_rad_s: [0, 0.546, 0.702, 0.905, 1.18, 1.557, 2.075, 2.803, 3.842, 5.342, 7.527, 10.619, 14.922, 20.566, 24.343, 26.498, 28.333, 30.066, 31.457, 32.558, 33.681, 34.659, 35.401, 35.843, 35.943]
-    tracking.calibration_sensor_v: [0, 8.688, 9.627, 10.732, 12.04, 13.605, 15.512, 17.868, 20.854, 24.754, 29.976, 37.084, 46.995, 60.481, 70.305, 77.409, 83.671, 89.779, 95.347, 100.213, 104.691, 108.471, 111.324, 113.063, 113.564]
-    tracking.calibration_phase_shift_rad: [0, 0, 0, -0.002, -0.004, -0.005, -0.009, -0.014, -0.023, -0.039, -0.066, -0.109, -0.179, -0.281, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322, -0.322]
-    tracking.rated_speed_rad_s: 29.794  # model: scripts/calibrate_driver.py, 22 degC
+    frequency.nominal_resonance_hz: 39081.1  # model: scripts/calibrate_driver.py, 22 degC
+    tracking.calibration_speed_rad_s: [0, 0.246, 0.309, 0.387, 0.487, 0.615, 0.78, 0.994, 1.275, 1.652, 2.167, 2.856, 3.806, 5.107, 6.897, 9.296, 12.404, 16.205, 20.593, 25.078, 27.988, 29.563, 30.577, 31.146, 31.289]
+    tracking.calibration_sensor_v: [0, 5.658, 6.167, 6.746, 7.41, 8.174, 9.061, 10.098, 11.315, 12.75, 14.453, 16.509, 19.011, 22.106, 26.013, 30.89, 36.954, 44.414, 53.233, 62.252, 68.439, 72.139, 74.622, 76.068, 76.472]
+    tracking.calibration_phase_shift_rad: [0, 0, 0, 0, 0, 0, 0, 0, -0.001, -0.003, -0.005, -0.009, -0.016, -0.029, -0.048, -0.077, -0.12, -0.179, -0.253, -0.325, -0.358, -0.366, -0.368, -0.368, -0.368]
+    tracking.rated_speed_rad_s: 16.29  # model: scripts/calibrate_driver.py, 22 degC
   "0.125": {}
   "0.135": {}
 
@@ -34,7 +34,7 @@ frequency:
   slew_hz_per_s: 4000.0            # judgement: the VCO's rate limit for the tracking loops
   temp_coeff_per_k: -4.0e-4        # thesis 5.3.2: stator -0.4 % per 10 K (compensation of floor/estimate)
   reference_temperature_c: 30.0    # thesis: the motors were characterised at 30 degC
-  nominal_resonance_hz: 39090.8  # model: scripts/calibrate_driver.py, 22 degC
+  nominal_resonance_hz: 39079.3  # model: scripts/calibrate_driver.py, 22 degC
   floor_margin_hz: 150.0           # judgement
   default_fixed_hz: 40800.0        # judgement: the rated operating frequency
 
@@ -66,10 +66,10 @@ tracking:
   # sensor phase shift from its start-frequency value, at the working voltage on a cold motor, from the start
   # frequency down to the lowest stable one. The phase shift turns back near resonance: phase lock cannot go
   # faster than where its table turns flat.
-  calibration_speed_rad_s: [0, 0.535, 0.684, 0.878, 1.137, 1.489, 1.968, 2.631, 3.569, 4.914, 6.834, 9.54, 13.172, 17.973, 22.987, 25.333, 27.017, 28.648, 30.09, 31.305, 32.176, 32.841, 33.371, 33.708, 33.785]
-  calibration_sensor_v: [0, 8.619, 9.519, 10.572, 11.812, 13.282, 15.051, 17.22, 19.941, 23.46, 28.073, 34.229, 42.613, 53.988, 66.114, 73.325, 79.062, 84.611, 89.67, 94.223, 98.019, 101.034, 103.31, 104.718, 105.128]
-  calibration_phase_shift_rad: [0, 0, 0, -0.001, -0.003, -0.004, -0.007, -0.012, -0.02, -0.035, -0.06, -0.1, -0.165, -0.259, -0.35, -0.363, -0.363, -0.363, -0.363, -0.363, -0.363, -0.363, -0.363, -0.363, -0.363]
-  rated_speed_rad_s: 30.074  # model: scripts/calibrate_driver.py, 22 degC
+  calibration_speed_rad_s: [0, 0.236, 0.294, 0.367, 0.459, 0.575, 0.724, 0.916, 1.164, 1.491, 1.927, 2.508, 3.282, 4.336, 5.751, 7.609, 10.029, 12.93, 16.205, 19.677, 23.219, 25.744, 27.236, 27.963, 28.142]
+  calibration_sensor_v: [0, 5.567, 6.052, 6.602, 7.227, 7.943, 8.765, 9.712, 10.821, 12.114, 13.62, 15.403, 17.55, 20.144, 23.354, 27.246, 31.971, 37.654, 44.15, 51.143, 58.391, 63.478, 66.639, 68.318, 68.767]
+  calibration_phase_shift_rad: [0, 0, 0, 0, 0, 0, 0, 0, 0, -0.001, -0.003, -0.005, -0.012, -0.021, -0.037, -0.061, -0.094, -0.141, -0.2, -0.265, -0.334, -0.374, -0.392, -0.4, -0.402]
+  rated_speed_rad_s: 16.755  # model: scripts/calibrate_driver.py, 22 degC
   stop_below_rad_s: 0.05
   amplitude_gain_hz_per_s: 3000.0
   sweep_done_fraction: 1.0
