@@ -465,17 +465,16 @@ def test_every_state_reported_is_defined_in_driver_status(graph_factory):
     assert window(series, 5.0, 5.9)[-1].status.state == DriverStatus.STATE_IDLE
 
 
-def test_a_bare_rotor_squeals_near_no_load_and_the_driver_stays_above_it():
-    """The USR60's bare rotor at no load near 20 rad/s: the operating point is unstable (a Hopf bifurcation
-    of the contact, README "Known limits"); the driver sees the phase currents fluctuate, raises its floor
-    above the squeal and the speed settles there. No sensor_noisy: it is the vibration, not the sensor (the
-    demo's speed used to chatter 20-24 rad/s with input power -2..12 W and sensor_noisy)."""
+def test_a_bare_rotor_near_no_load_settles_without_alarms():
+    """The USR60's bare rotor at no load near 20 rad/s settles under the driver (the demo's speed used to
+    chatter 20-24 rad/s with input power -2..12 W and sensor_noisy, on a contact model whose operating point
+    there was unstable): no contact instability flagged, no sensor_noisy, a steady speed."""
     g = Session({"rotor": "nom", "ambient_temperature": 22.0}, {"rotor": "nom"})
     enable(g, speed=20.0)
     g.run(8.0)
     series = g.series()
     notes = [d["message"] for _, d in g.diagnostics if d["name"].startswith("twm_driver")]
-    assert any("contact instability" in m for m in notes)
+    assert not any("contact instability" in m for m in notes)
     assert not any(s.status.fault_flags & DriverStatus.FAULT_SENSOR_NOISY for s in series)
     late = [s.state.speed for s in window(series, 7.0, 8.0)]
     assert (max(late) - min(late)) < 0.005 * statistics.fmean(late)

@@ -296,23 +296,23 @@ def test_switched_off_under_load_the_shaft_is_held_without_creeping(usr60):
     assert sim.snapshot().position == angle
 
 
-def test_the_default_step_follows_the_ode_through_a_limit_cycle(usr60):
-    """At 150 V, 41.3 kHz and no load the bare rotor's operating point is unstable (a Hopf bifurcation of the
-    contact, documented in the README): the 1 ms default step and a 0.1 ms step show the same limit cycle
-    (mean speed and swing within a few %), where the step's error used to damp or excite it at random."""
-    swings = {}
+def test_the_default_step_follows_the_ode_through_a_start_up(usr60):
+    """From rest at 150 V, 40.8 kHz with the bench's inertia: the 1 ms default step and a 0.1 ms step give
+    the same run-up (speed within 2 % of the final speed at every 10 ms), where the step's error used to
+    damp or excite the contact's dynamics at random."""
+    runs = {}
     for dt in (1e-3, 1e-4):
         sim = _simulator(usr60, dt=dt)
-        sim.set_drive(Drive.symmetric(150.0, 41300.0))
+        sim.set_load(transient.Load(inertia=1e-5))
+        sim.set_drive(Drive.symmetric(150.0, 40800.0))
         speeds = []
-        for _ in range(200):
+        for _ in range(100):
             sim.step(int(round(0.01 / dt)))
             speeds.append(sim.snapshot().speed)
-        late = np.array(speeds[100:])
-        swings[dt] = (late.mean(), (late.max() - late.min()) / late.mean())
-    (m1, s1), (m2, s2) = swings[1e-3], swings[1e-4]
-    assert s2 > 0.3  # the limit cycle (a stable operating point settles within 0.5 %)
-    assert abs(m1 - m2) < 0.03 * m2 and abs(s1 - s2) < 0.1 * s2
+        runs[dt] = np.array(speeds)
+    coarse, fine = runs[1e-3], runs[1e-4]
+    assert fine[-1] > 10.0  # it ran up
+    assert np.abs(coarse - fine).max() < 0.02 * fine[-1]
 
 
 def test_switched_off_under_a_load_within_the_friction_torque_the_shaft_is_held_not_creeping(usr60):
