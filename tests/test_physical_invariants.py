@@ -7,11 +7,23 @@ states; the motor alone takes random terminal voltages (amplitudes, frequency, p
 10 ms step:
 
 * the speed is bounded by the motor's physics: its kinetic energy at most that of the no-load speed at the
-  largest drive (×1.25) plus the work the load has done on the shaft;
-* unpowered for 50 ms with a load below the friction torque μ F_p r̄, the shaft is held (speed exactly 0);
-* temperatures stay between the coldest boundary (ambient, cooling air) - 1 K and the driver's shutdown + 10 K;
+  largest drive (×1.25) plus the work the load has done on the shaft, its spring's release counted: a spring
+  the motor winds up slowly holds the motor's work and may give it back at any speed (a spring at the
+  contact's stall torque of ~0.5 N m holds ~2.5 J, a thousand times the rotor's no-load kinetic energy);
+* unpowered, with no wave left on the stator and a load below the friction torque μ F_p r̄, the shaft
+  decelerates by Coulomb's friction, at least (μ F_p r̄ - |τ_load|) / J, and once stopped it is held (speed
+  exactly 0). Not "held after 50 ms": the stator rings down with its modal time constant 2ω / Im λ (~11 ms),
+  and a wave a back-driven or overrunning rotor has pumped beyond the drive (the contact instability) takes
+  several of them to die, the rotor riding it meanwhile;
+* temperatures stay between the coldest boundary (ambient, cooling air) - 1 K and the driver's shutdown + 10 K,
+  raised by the load's work on the shaft over the smallest thermal capacity: a constant load beyond the
+  friction torque overhauls even an unpowered motor without bound (Coulomb's friction cannot balance it), and
+  the friction turns its work into heat;
 * the input power the terminals draw (its mean over the step, as a power meter shows) is >= 0 under the
-  driver (its output is slew-limited; arbitrary terminal voltages can return the wave's energy);
+  driver (its output is slew-limited; arbitrary terminal voltages can return the wave's energy), unless the
+  load does work on the shaft: a load beyond the friction torque that overhauls the rotor past the wave's
+  crests makes the friction pump the wave, and the piezoelectric coupling returns that to the terminals
+  (a generator); then the terminals return at most what the load gave in that step;
 * the contact never gives energy (its dissipation over each step >= 0), and over each sequence (<= 1 s) the
   energy balance closes within 1 %: electrical in = work on the load + heat + Δ(rotor kinetic + load spring +
   stator wave), and heat = heat given off + Δ(thermal capacities) (:class:`~transient.StoredEnergy`).
@@ -29,7 +41,7 @@ from hypothesis import strategies as st
 
 from twm_driver_emu.driver import load_config
 from twm_model.physics.drive import Drive
-from twm_model.physics.realtime.transient import Load
+from twm_model.physics.realtime.transient import ANGLE, NO_WAVE, Load
 from twm_msgs.msg import DriverCommand
 from twm_msgs.srv import InjectFault
 from twm_tools.engine import Session
@@ -99,44 +111,73 @@ def fork(obj, sim):
 
 
 class Watch:
-    """The invariants, checked after every step of a sequence on ``sim`` (a MotorSimulator)."""
+    """The invariants, checked after every step of a sequence on ``sim`` (a MotorSimulator).
 
-    def __init__(self, sim, speed_max, powered_only=False):
+    ``lag``: how many steps ``sim`` is ahead of the states checked (1 on the engine, whose motor has integrated
+    the step after the tick it published when the tick's messages are read; 0 for the motor alone).
+    """
+
+    def __init__(self, sim, speed_max, powered_only=False, lag=0):
         self.sim, self.speed_max = sim, speed_max
         self.fric = sim.map.constants["friction_torque"]
+        self.no_wave = NO_WAVE * sim.map.amplitude[-1]  # [m kg^½]: below it the rotor meets plain friction
         self.e0, self.s0 = copy.copy(sim.energy), sim.stored_energy()
         self.contact = sim.energy.contact
         self.t_low = sim.thermal.ambient - 273.15
-        self.off_steps = 0
+        p = sim.thermal.params
+        self.capacity = min(p.c_stator, p.c_rotor, p.c_housing)  # [J/K]
         self.powered_only = powered_only
+        self.lag = lag
+        self.load, self.angle = sim.energy.load, sim.state[ANGLE]
+        self.released = 0.0  # [J]: the energy the load's spring has given to the shaft
+        self.works = [0.0] * (lag + 1)  # [J]: the load's work on the shaft in the last steps of sim
+        self.last = None  # (speed [rad/s], |τ_load| [N m], unpowered and no wave) of the last state checked
 
     def boundary(self):
         net = self.sim.thermal
         self.t_low = min(self.t_low, net.ambient - 273.15, *([net.air_temperature - 273.15] if net.forced_air else []))
 
-    def step(self, state, input_power, enabled, kelvin=False):
-        """``state``: a MotorState (temperatures in degC) or, with ``kelvin``, a simulator snapshot (in K)."""
+    def _load_work(self):
+        """The load's work on the shaft [J] over sim's last step: its constant, viscous and external parts (the
+        ledger) and its spring, whose energy changes with the shaft's angle (a spring set at the step's start
+        is relaxed there)."""
+        sim, e = self.sim, self.sim.energy
+        ld, angle = sim.load, sim.state[ANGLE]
+        spring = 0.5 * ld.stiffness * ((self.angle - ld.spring_zero) ** 2 - (angle - ld.spring_zero) ** 2)
+        work = -(e.load - self.load) + spring
+        self.released += max(spring, 0.0)
+        self.load, self.angle = e.load, angle
+        self.works = [*self.works[1:], work]
+        return work
+
+    def step(self, state, input_power, enabled, modal, kelvin=False):
+        """``state``: a MotorState (temperatures in degC) or, with ``kelvin``, a simulator snapshot (in K);
+        ``modal``: its stator envelope |Z| [m kg^½]."""
         sim, e = self.sim, self.sim.energy
         self.boundary()
         speed = state.speed
         assert math.isfinite(speed) and math.isfinite(input_power)
+        self._load_work()
+        load_work = max(-(e.load - self.e0.load), 0.0) + self.released
+        t_max = T_MAX + load_work / self.capacity
         for name in ("stator_temperature", "rotor_temperature", "housing_temperature"):
             value = getattr(state, name) - (273.15 if kelvin else 0.0)  # degC
-            assert self.t_low - 1.0 <= value <= T_MAX, (name, value, self.t_low)
-        if self.powered_only:
-            assert input_power >= -1e-6, input_power
+            assert self.t_low - 1.0 <= value <= t_max, (name, value, self.t_low, t_max)
+        if self.powered_only:  # what the terminals return, the load has given in that step
+            assert input_power * DT >= -max(self.works[0], 0.0) - 1e-6 * DT, (input_power, self.works[0])
         # the contact never gives energy
         assert e.contact - self.contact >= -1e-6 * max(1.0, abs(e.contact)), e.contact - self.contact
         self.contact = e.contact
         # the speed: the drive alone reaches the no-load speed at the largest drive, a load may push further
-        stored = sim.stored_energy()
-        load_work = -(e.load - self.e0.load) - (stored.spring - self.s0.spring - (e.external - self.e0.external))
-        kinetic_max = 0.5 * sim.inertia * (1.25 * self.speed_max) ** 2 + max(load_work, 0.0)
+        kinetic_max = 0.5 * sim.inertia * (1.25 * self.speed_max) ** 2 + load_work
         assert 0.5 * sim.inertia * speed * speed <= kinetic_max, (speed, load_work)
-        # unpowered below the friction torque: held
-        self.off_steps = 0 if enabled else self.off_steps + 1
-        if self.off_steps >= 5 and abs(state.load_torque) < 0.95 * self.fric:
-            assert speed == 0.0, (speed, state.load_torque)
+        # unpowered with no wave, below the friction torque: Coulomb's deceleration, then held
+        torque = abs(state.load_torque)
+        still = not enabled and modal < self.no_wave
+        if still and self.last is not None and self.last[2] and max(torque, self.last[1]) < 0.95 * self.fric:
+            slowest = max(abs(self.last[0]) - (self.fric - max(torque, self.last[1])) * DT / sim.inertia, 0.0)
+            assert abs(speed) <= slowest * (1.0 + 1e-9), (speed, self.last, state.load_torque)
+        self.last = (speed, torque, still)
         COUNTS["steps"] += 1
 
     def balance(self):
@@ -191,12 +232,12 @@ def _apply(g, kind, args):
 def test_the_driven_motor_keeps_its_physical_invariants(starts, no_load_speed_max, start, plan):
     g = fork(starts[start], starts[start].plant.motor.sim)
     t0 = g.next_ns * 1e-9
-    watch = Watch(g.plant.motor.sim, no_load_speed_max, powered_only=True)
+    watch = Watch(g.plant.motor.sim, no_load_speed_max, powered_only=True, lag=1)
     actions = [(t0 + t, lambda g, k=kind, a=args: _apply(g, k, a)) for t, (kind, args) in plan]
     for k in range(int(round(SEQUENCE_S / DT))):
         g.run(t0 + k * DT, actions=[a for a in actions if t0 + (k - 1) * DT < a[0] <= t0 + k * DT])
         s = g.samples[max(g.samples)]
-        watch.step(s.state, s.feedback.input_power, s.drive.enable)
+        watch.step(s.state, s.feedback.input_power, s.drive.enable, float(np.linalg.norm(s.state.stator_modal)))
     watch.balance()
 
 
@@ -231,7 +272,8 @@ def test_the_motor_alone_keeps_its_physical_invariants(motor, no_load_speed_max,
                     sim.set_thermal_boundary(ambient=value + 273.15)
         sim.step(10)
         snapshot = sim.snapshot()
-        watch.step(snapshot, snapshot.input_power, sim.drive is not None, kelvin=True)
+        watch.step(snapshot, snapshot.input_power, sim.drive is not None, float(np.linalg.norm(snapshot.stator_modal)),
+                   kelvin=True)
     watch.balance()
 
 
