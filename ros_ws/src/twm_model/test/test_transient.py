@@ -1,5 +1,6 @@
 """The motor in time (physics/transient.py) on the USR60's operating-point map (built by ``make maps``)."""
 
+import copy
 import dataclasses
 
 import numpy as np
@@ -329,3 +330,86 @@ def test_switched_off_under_a_load_within_the_friction_torque_the_shaft_is_held_
     held = sim.snapshot()
     sim.step(1000)
     assert held.held and held.speed == 0.0 and sim.snapshot().position == held.position
+
+
+@pytest.fixture(scope="module")
+def overrun_start():
+    """The 0.115 rotor at 150 V, 40.63 kHz turning at -29 rad/s with a 1e-5 kg m^2 load inertia (the state of
+    tests/test_physical_invariants.py's counterexamples), and its map."""
+    m = opmap.load_or_build("usr60", "0.115")
+    sim = _simulator(m)
+    sim.set_drive(Drive(150.0, 150.0, 40625.2, -0.5 * np.pi))
+    sim.set_load(transient.Load(inertia=1e-5))
+    sim.step(2000)
+    assert -31.0 < sim.snapshot().speed < -27.0
+    return m, sim
+
+
+def _fork(start):
+    m, sim = start
+    return m, copy.deepcopy(sim)
+
+
+def test_a_decoupled_load_inertia_leaves_the_rotor_speed_and_books_its_energy_as_external(overrun_start):
+    """Removing the load's inertia keeps the rotor's speed (the removed inertia takes its kinetic energy away,
+    booked as external work), and a spring the motor then winds up to its stall torque may fling the rotor
+    back past the no-load speed (the contact instability near stall: the backward wave takes over) with no
+    more kinetic energy than the spring has released."""
+    m, sim = _fork(overrun_start)
+    speed, external = sim.snapshot().speed, sim.energy.external
+    sim.set_load(transient.Load(stiffness=0.05, spring_zero=sim.state[transient.ANGLE]))
+    assert sim.snapshot().speed == speed
+    assert sim.energy.external - external == pytest.approx(-0.5 * 1e-5 * speed**2, rel=1e-12)
+    angle, released, fastest = sim.state[transient.ANGLE], 0.0, 0.0
+    for _ in range(600):
+        sim.step(1)
+        new = sim.state[transient.ANGLE]
+        released += max(0.5 * 0.05 * (angle**2 - new**2) - 0.05 * sim.load.spring_zero * (angle - new), 0.0)
+        angle = new
+        v = sim.snapshot().speed
+        fastest = max(fastest, v)
+        assert 0.5 * sim.inertia * v * v <= 0.5 * sim.inertia * (1.25 * abs(speed)) ** 2 + released
+    assert fastest > 2.0 * abs(speed)  # flung back by the spring
+
+
+def test_an_overhauling_load_makes_the_terminals_return_no_more_than_the_load_gives(overrun_start):
+    """A load beyond the friction torque overhauls the driven rotor past the crests: the friction pumps the
+    wave, and the coupling returns energy to the terminals (negative input power), never more than the load
+    has given the shaft meanwhile."""
+    m, sim = _fork(overrun_start)
+    assert 0.944 > m.constants["friction_torque"]
+    sim.set_load(transient.Load(constant=0.944, stiffness=0.05, spring_zero=sim.state[transient.ANGLE]))
+    returned = 0.0
+    for _ in range(10):
+        e0, a0 = dataclasses.replace(sim.energy), sim.state[transient.ANGLE]
+        sim.step(1)
+        spring = 0.5 * 0.05 * ((a0 - sim.load.spring_zero) ** 2 - (sim.state[transient.ANGLE] - sim.load.spring_zero) ** 2)
+        given = -(sim.energy.load - e0.load) + spring
+        electrical = sim.energy.electrical - e0.electrical
+        returned = max(returned, -electrical)
+        assert -electrical <= max(given, 0.0) + 1e-12
+    assert returned > 0.0
+
+
+def test_unpowered_the_rotor_rides_the_ring_down_of_a_pumped_wave_then_is_held(overrun_start):
+    """An aiding load below the friction torque lets the rotor overrun the crests and pump the wave beyond the
+    map; switched off, the wave rings down with the stator's modal time constant 2ω / Im λ (~11 ms), the rotor
+    riding it, and once the wave is gone static friction holds the shaft at once."""
+    m, sim = _fork(overrun_start)
+    assert 0.503 < m.constants["friction_torque"]
+    sim.set_load(transient.Load(constant=0.503))
+    sim.step(30)
+    assert np.abs(sim.stator_modal).max() > m.amplitude[-1]  # pumped beyond the map
+    sim.set_drive(None)
+    lam = sim.linear()[0]
+    rate = 0.5 * lam.imag.mean() / (2.0 * np.pi * sim.frequency)  # 1/s
+    z0 = np.linalg.norm(sim.stator_modal)
+    sim.step(10)
+    assert np.linalg.norm(sim.stator_modal) == pytest.approx(z0 * np.exp(-rate * 0.01), rel=0.05)
+    assert sim.snapshot().speed < -50.0  # still riding it
+    for _ in range(100):
+        sim.step(1)
+        if np.linalg.norm(sim.stator_modal) < transient.NO_WAVE * m.amplitude[-1]:
+            break
+    sim.step(1)
+    assert sim.snapshot().speed == 0.0 and sim.snapshot().held
