@@ -127,7 +127,6 @@ class Watch:
         p = sim.thermal.params
         self.capacity = min(p.c_stator, p.c_rotor, p.c_housing)  # [J/K]
         self.powered_only = powered_only
-        self.lag = lag
         self.load, self.angle = sim.energy.load, sim.state[ANGLE]
         self.released = 0.0  # [J]: the energy the load's spring has given to the shaft
         self.works = [0.0] * (lag + 1)  # [J]: the load's work on the shaft in the last steps of sim
