@@ -30,6 +30,7 @@
   <exec_depend>twm_interface</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-catkin-pkg</test_depend>
   <test_depend>ament_index_python</test_depend>
 
