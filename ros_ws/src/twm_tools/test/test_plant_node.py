@@ -56,12 +56,12 @@ def _same(expected, statuses, states):
 
 
 def test_in_lockstep_the_plant_steps_as_the_engine(graph):
-    duration = 2.0
+    duration = 3.0  # the start-up sweep ends at 2.05 s
     statuses, states = _listen(graph, "/twm")
     controller = Answer(graph.node, "/twm/joint_states", JointState, "/twm/driver_command", _command(10.0))
     plant = graph.start("plant", "twm_plant", "twm_tools", {"duration": duration, "sync_timeout": 60.0})
-    graph.spin_until(lambda: not plant.alive() and len(statuses) >= 201, "the plant's 2 s", 300, procs=[])
-    assert controller.heard == 201 and plant.proc.returncode == 0
+    graph.spin_until(lambda: not plant.alive() and len(statuses) >= 301, "the plant's 3 s", 300, procs=[])
+    assert controller.heard == 301 and plant.proc.returncode == 0
     _same(_engine(10.0, duration), statuses, states)
     assert statuses[round(duration * 1e9)].state == DriverStatus.STATE_TRACKING
 
@@ -72,7 +72,7 @@ def test_two_motors_in_one_plant_each_in_its_namespace(graph):
     for ns, speed in (("a", 8.0), ("b", -12.0)):
         Answer(graph.node, f"/twm/{ns}/joint_states", JointState, f"/twm/{ns}/driver_command", _command(speed))
     plant = graph.start("plant", "twm_plant", "twm_tools", {"duration": duration, "motors": ["a", "b"]})
-    graph.spin_until(lambda: not plant.alive() and all(len(s) >= 101 for s, _ in out.values()), "both motors", 300,
+    graph.spin_until(lambda: not plant.alive() and all(len(s) >= 101 for s, _ in out.values()), "both motors", 60,
                      procs=[])
     _same(_engine(8.0, duration), *out["a"])
     _same(_engine(-12.0, duration), *out["b"])
@@ -135,7 +135,7 @@ def test_a_stamped_shaft_load_acts_from_its_tick_with_its_inertia(graph):
     sync = {"shaft_load_sync": True}
     plant = graph.start("plant", "twm_plant", "twm_tools", {"duration": duration, "motors": ["a", "b"]},
                         sections={"/twm/a/twm_model": sync, "/twm/b/twm_model": sync})
-    graph.spin_until(lambda: not plant.alive() and all(len(s) >= n for _, s in out.values()), "both motors", 300,
+    graph.spin_until(lambda: not plant.alive() and all(len(s) >= n for _, s in out.values()), "both motors", 60,
                      procs=[])
     assert plant.proc.returncode == 0
     k1 = round(t1 * 100)

@@ -48,13 +48,11 @@ from std_msgs.msg import Float64
 
 from twm_driver_emu.runtime import NODE_PARAMETERS, node_parameters
 from twm_model.node import TakenByTheNode
-from twm_model.runtime import LOAD_PARAMETERS as MODEL_LOAD_FIELDS
 from twm_model.runtime import PARAMETERS as MODEL_PARAMETERS
 from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback, MotorState, ShaftLoad
 from twm_msgs.srv import InjectFault, Reset, SetLoad
 from twm_tools import cdr
 from twm_tools.engine import IDLE_COMMAND, TOPICS, Plant
-from twm_tools.scenario import LOAD_PARAMS
 from twm_tools.scenario_runner import RunError
 
 #: Parameters of the time loop (node ``twm_plant``): name -> (default, description).
@@ -69,8 +67,6 @@ PLANT_PARAMETERS = {
 NOT_PLANT = ("mode", "step_sync", "step_sync_timeout", "peer_timeout", "duration")
 #: The plant's own parameter of each model node: (name, default, description).
 SHAFT_LOAD_SYNC = ("shaft_load_sync", False, "lockstep: wait at each tick for a shaft_load stamped at it too")
-#: The model runtime's Load field of each SetLoad field.
-LOAD_FIELDS = {field: MODEL_LOAD_FIELDS[param] for field, param in LOAD_PARAMS.items()}
 MODEL_TOPICS = {"motor_state": MotorState, "electrical_feedback": ElectricalFeedback, "joint_states": JointState,
                 "temperature": Temperature, "drive_command": DriveCommand}
 
@@ -216,9 +212,9 @@ class Motor:
         """The newest ShaftLoad on top of the SetLoad load, for the period ahead."""
         if self.shaft_load is not None:
             torque, inertia = self.shaft_load
-            load = {LOAD_FIELDS[k]: v for k, v in self.plant.load.items()}
-            self.plant.motor.set_load(**{**load, "use_external": bool(load["use_external"]),
-                                         "constant": load["constant"] + torque, "inertia": load["inertia"] + inertia})
+            load = self.plant.load  # SetLoad's fields
+            self.plant.motor.set_load(**{**load, "constant_torque": load["constant_torque"] + torque,
+                                         "inertia": load["inertia"] + inertia})
 
     def _publish(self, k, start, upto):
         """Publish the tick's messages (as CDR bytes: rclpy's conversion of a message costs more than the
