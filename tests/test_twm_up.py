@@ -23,22 +23,11 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 ARM = ROOT / "robots" / "two_joint_arm"
 ROBOT, URDF = ARM / "robot.yaml", ARM / "urdf" / "two_joint_arm.urdf.xacro"
 
-# README: "A robot's joints" (the same code)
-README_CONTROLLER = '''\
-import rclpy
-from sensor_msgs.msg import JointState
 
-rclpy.init()
-node = rclpy.create_node("my_controller")
-commands = node.create_publisher(JointState, "/robot_joint_commands", 10)
-goal = {"shoulder": 0.5, "elbow": -0.6}  # [rad]
-
-def on_states(states):  # 100 Hz: the joints as their encoders report them
-    commands.publish(JointState(header=states.header, name=states.name, position=[goal[n] for n in states.name]))
-
-node.create_subscription(JointState, "/robot_joint_states", on_states, 10)
-rclpy.spin(node)
-'''
+def _readme_controller():
+    """The controller shown in README's "Your own controller" (its python block), run as a user copies it."""
+    text = (ROOT / "README.md").read_text().split("## Your own controller", 1)[1]
+    return text.split("```python\n", 1)[1].split("```", 1)[0]
 
 
 def test_a_robot_in_lockstep_gets_its_motors_the_joint_settings_and_the_bridge():
@@ -110,7 +99,7 @@ def test_the_example_urdf_and_controllers_match_its_robot_file():
 @pytest.mark.ros
 def test_the_readme_controller_drives_the_arm_in_real_time(tmp_path):
     domain = os.environ["ROS_DOMAIN_ID"]
-    (tmp_path / "my_controller.py").write_text(README_CONTROLLER)
+    (tmp_path / "my_controller.py").write_text(_readme_controller())
     out = tmp_path / "up.out"
     with open(out, "w") as fh:
         twm_up = subprocess.Popen([find_executable("twm", "twm_tools"), "up", str(ROBOT), "--domain-id", domain,
