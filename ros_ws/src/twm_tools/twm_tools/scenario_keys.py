@@ -1,8 +1,10 @@
-"""The keys of a scenario file, declared (kind, unit, allowed range, meaning), for the parser and README.
+"""The keys of a scenario file, declared (kind, unit, allowed range, meaning), for the parser and the docs.
 
 Most are the nodes' own declarations under the scenario's names (``speed`` is DriverCommand's setpoint with
 its sign as the direction, ``ambient`` the model's ``ambient_temperature``, ``load`` SetLoad's request), so
-a scenario accepts exactly what the nodes accept. Times are bounded by :data:`MAX_DURATION`.
+a scenario accepts exactly what the nodes accept (a step's key has no default: a key not given changes
+nothing). Times are bounded by :data:`MAX_DURATION`. docs/DESIGN.md's table of them is printed from here
+(:mod:`twm_tools.interface_tables`).
 """
 
 from dataclasses import replace
@@ -47,9 +49,10 @@ STEP = Interface("step", [
           "fields not given keep their value)"),
     replace(LOAD_TORQUE["data"], name="load_torque", text="published on /twm/load_torque (used when "
             "load.use_topic is true)"),
-    replace(MODEL_PARAMETERS["ambient_temperature"], name="ambient", text="model parameter ambient_temperature"),
-    replace(MODEL_PARAMETERS["cooling"], text="model parameter cooling"),
-    replace(MODEL_PARAMETERS["cooling_air_temperature"], name="cooling_air",
+    replace(MODEL_PARAMETERS["ambient_temperature"], name="ambient", default=None,
+            text="model parameter ambient_temperature"),
+    replace(MODEL_PARAMETERS["cooling"], default=None, text="model parameter cooling"),
+    replace(MODEL_PARAMETERS["cooling_air_temperature"], name="cooling_air", default=None,
             text="model parameter cooling_air_temperature"),
     Field("fault", "map", text="InjectFault: {inject: NAME, magnitude: x} or {clear: NAME}; NAME one of "
           + ", ".join(FAULTS)),
