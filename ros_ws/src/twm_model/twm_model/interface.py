@@ -5,8 +5,9 @@ Every input of ``twm_model`` is a :class:`~twm_interface.Field` here (kind, unit
 checks of parameter sets (:func:`check_parameters` at run time, :func:`start_parameters` at start-up, without
 loading a map). :mod:`twm_model.runtime` checks through them (the node, the in-process engine and the
 scenario parser all go through the runtime or these), and README's tables are printed from them
-(``twm interface``). Units are SI, temperatures degC as in the messages. :data:`ENVELOPE` bounds the motor's
-state itself: a state beyond it (a load that backdrives the rotor without limit, say) stops the model.
+(``python -m twm_tools.interface_tables``). Units are SI, temperatures degC as in the messages.
+:data:`ENVELOPE` bounds the motor's state itself: a state beyond it (a load that backdrives the rotor without
+limit, say) stops the model.
 """
 
 import math

@@ -7,7 +7,7 @@ A scenario file (``twm_tools/scenarios/<name>.yaml``, or any path)::
     name: speed_load_step
     description: ...
     duration: 12.0                # [s] of motor time; default: where the last step ends
-    model:                        # twm_model parameters at start (docs/DESIGN.md), e.g.
+    model:                        # twm_model parameters at start (README), e.g.
       preset: usr60
       ambient_temperature: 22.0
     driver:                       # twm_driver parameters at start
@@ -21,12 +21,13 @@ A scenario file (``twm_tools/scenarios/<name>.yaml``, or any path)::
       - {fault: {clear: supply_sag}}
 
 Step keys (several may share a step; they apply at the step's time, in the order of
-:data:`twm_tools.scenario_keys.STEP`, where each key is declared with its unit and range; README's table is
-printed from there). Every value is checked where it is written: a mistake raises :class:`ScenarioError`,
-one line naming the file, the step (numbered from 0) and the field, with the nearest known name for an
-unknown key. Times are finite and at most 24 h (:data:`~twm_model.interface.MAX_DURATION`); a key given
-twice is an error; the presets (model and driver) and every start parameter are checked against the
-installed presets and the nodes' declarations before anything runs.
+:data:`twm_tools.scenario_keys.STEP`, where each key is declared with its unit and range; the table in
+docs/DESIGN.md, "Scenario files", is printed from there). Every value is checked where it is written: a
+mistake raises :class:`ScenarioError`, one line naming the file, the step (numbered from 0) and the field,
+with the nearest known name for an unknown key. Times are finite and at most 24 h
+(:data:`~twm_model.interface.MAX_DURATION`); a key given twice is an error; the presets (model and driver) and
+every start parameter are checked against the installed presets and the nodes' declarations before anything
+runs.
 """
 
 from __future__ import annotations
