@@ -12,7 +12,8 @@ and writes each between its marker comments in the documentation::
     <!-- /twm-interface:node-parameters -->
 
 ``python -m twm_tools.interface_tables`` checks that every region equals its freshly rendered table (exit 1
-and a diff when one is stale); ``--write`` rewrites the stale regions in place.
+and a diff when one is stale); ``--write`` rewrites the stale regions in place. It works on a source checkout
+(the repository is found from this file; ``--root`` names another).
 """
 
 import argparse
