@@ -309,9 +309,12 @@ class DriverRuntime:
     def refusal_diagnostics(self, hardware_id, node_name="twm_driver"):
         """One ``/diagnostics`` status (DiagnosticStatus fields) per input refused since the last call: level
         WARN, the refusal as the message (input, field, value, allowed range), the input counts as values."""
+        reports = self.inputs.reports()
+        if not reports:
+            return []
         values = [(k, value_text(v)) for k, v in self.inputs.values().items()]
         return [{"level": bytes([1]), "name": f"{node_name}: inputs", "message": f"refused: {text}",
-                 "hardware_id": hardware_id, "values": values} for text in self.inputs.reports()]
+                 "hardware_id": hardware_id, "values": values} for text in reports]
 
     # -- the update ----------------------------------------------------------------------------------------
 

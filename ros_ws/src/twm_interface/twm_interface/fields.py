@@ -10,6 +10,7 @@ README's tables are printed from the same declarations.
 """
 
 import difflib
+import functools
 import math
 from dataclasses import dataclass, replace
 
@@ -111,6 +112,7 @@ class Field:
         if self.kind not in KINDS:
             raise ValueError(f"field {self.name}: kind {self.kind!r} is not one of {KINDS}")
 
+    @functools.lru_cache(maxsize=64)  # noqa: B019 - fields are immutable declarations that live for the process
     def within(self, low=None, high=None):
         """This field with other bounds (a range known only at run time, e.g. the preset's drive band)."""
         return replace(self, low=self.low if low is None else float(low), high=self.high if high is None else float(high))
@@ -177,19 +179,20 @@ class Field:
                 raise Refused(where, value, f"must be a {self.allowed()}")
             if len(value) < self.min_items:
                 raise Refused(where, value, f"must be a {self.allowed()}")
-            return tuple(self._number(v, f"{where}[{i}]", self._range()) for i, v in enumerate(value))
-        return self._number(value, where, self.allowed())
+            return tuple(self._number(v, f"{where}[{i}]", self._range) for i, v in enumerate(value))
+        return self._number(value, where, self.allowed)
 
     def _number(self, value, where, allowed):
+        """``value`` checked as a number; ``allowed()`` words the range in a refusal (only then: it is text)."""
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise Refused(where, value, f"must be a number, {allowed}")
+            raise Refused(where, value, f"must be a number, {allowed()}")
         if self.kind == "int":
             if isinstance(value, float) and not value.is_integer():
-                raise Refused(where, value, f"must be an {allowed}")
+                raise Refused(where, value, f"must be an {allowed()}")
             value = int(value)
             if self.choices:
                 if value not in self.choices:
-                    raise Refused(where, value, allowed)
+                    raise Refused(where, value, allowed())
                 return value
         else:
             value = float(value)
@@ -198,11 +201,11 @@ class Field:
         if value in self.also:
             return value
         if not math.isfinite(value):
-            raise Refused(where, value, f"must be finite, {allowed}")
+            raise Refused(where, value, f"must be finite, {allowed()}")
         lo, hi = self.low, self.high
         if ((lo is not None and (value < lo or (self.low_open and value == lo)))
                 or (hi is not None and (value > hi or (self.high_open and value == hi)))):
-            raise Refused(where, value, f"outside {allowed}")
+            raise Refused(where, value, f"outside {allowed()}")
         return value
 
 
