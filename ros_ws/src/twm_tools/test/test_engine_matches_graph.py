@@ -1,29 +1,37 @@
 """The in-process engine against the real nodes: every shipped scenario gives the same states, bit for bit.
 
 Each scenario runs twice, headless: on the graph (twm_model and twm_driver processes over FastDDS, this
-process their lockstep upstream: ``twm run --graph``) and in the engine (``twm run``). Both bags are read
-back by two independent readers (rosbags and mcap-ros2-support) and compared topic by topic: the same
-messages with the same values (floats compared exactly), the same stamps. Messages of one topic sharing a
-stamp (the model's and the driver's diagnostics) are compared as a set: which of two publishers the recorder
-hears first at one instant is not part of the run.
-"""
+process their lockstep upstream: ``twm run --graph``) and in the engine (``twm run``). Topic by topic the two
+bags hold the same schemas and, at the same log times, the same messages: the same serialised bytes (or the
+same bytes but for the tail past the message's end that rclpy's size estimate leaves), else, decoded, the same
+values (floats compared exactly) and stamps. The graph's bag is read back whole by two independent readers
+(rosbags and mcap-ros2-support), which agree message by message. Messages of one topic sharing a log time
+(the model's and the driver's diagnostics) are compared as a set: which of two publishers the recorder hears
+first at one instant is not part of the run."""
 
 import pytest
-from twm_bag_compare import read_both
+from twm_bag_compare import plain, read_both, read_raw, same_cdr
 
 from twm_tools import scenario
+from twm_tools.bag_writer import find_mcap
 from twm_tools.engine import Engine
 from twm_tools.scenario_runner import ScenarioRunner
 
 pytestmark = [pytest.mark.ros, pytest.mark.timeout(1800)]
 
 
-def _by_topic(records):
-    """{topic: sorted [(stamp, repr of the message)]}."""
-    out = {}
-    for topic, _, stamp, msg in records:
-        out.setdefault(topic, []).append((stamp, repr(msg)))
-    return {t: sorted(v) for t, v in out.items()}
+def _decoded(schema, text, data):
+    """A message's CDR bytes decoded by rosbags from its schema, as plain data."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = _STORES.get(schema)
+    if store is None:
+        store = _STORES[schema] = get_typestore(Stores.EMPTY)
+        store.register(get_types_from_msg(text.decode(), schema))
+    return plain(store.deserialize_cdr(data, schema))
+
+
+_STORES = {}
 
 
 @pytest.mark.parametrize("name", scenario.packaged())
@@ -31,11 +39,16 @@ def test_engine_and_graph_record_the_same_states(name, tmp_path):
     s = scenario.load(name)
     graph = ScenarioRunner(s, mode="stepping", run_dir=tmp_path / "graph").run()
     engine = Engine(s, run_dir=tmp_path / "engine").run()
-    a, b = _by_topic(read_both(graph.bag)), _by_topic(read_both(engine.bag))
+    read_both(graph.bag)  # the two independent readers agree on the graph's recording
+    a, b = read_raw(find_mcap(graph.bag)), read_raw(find_mcap(engine.bag))
     assert sorted(a) == sorted(b)
-    for topic in a:
-        assert len(a[topic]) == len(b[topic]), topic
-        for i, (x, y) in enumerate(zip(a[topic], b[topic], strict=True)):
-            assert x == y, f"{name} {topic} message {i}:\n graph:  {x}\n engine: {y}"
+    for topic, (schema, text, records) in a.items():
+        assert (schema, text) == b[topic][:2], topic
+        others = b[topic][2]
+        assert len(records) == len(others), topic
+        for i, ((t, x), (u, y)) in enumerate(zip(records, others, strict=True)):
+            assert t == u, f"{name} {topic} message {i}: log time {t} (graph) against {u} (engine)"
+            if not same_cdr(x, y):
+                assert _decoded(schema, text, x) == _decoded(schema, text, y), f"{name} {topic} message {i} at {t} ns"
     ticks = round(s.duration * 100) + 1
-    assert len(a["/twm/motor_state"]) == len(a["/twm/driver_status"]) == ticks  # every tick, once, to the end
+    assert len(a["/twm/motor_state"][2]) == len(a["/twm/driver_status"][2]) == ticks  # every tick, once, to the end

@@ -64,6 +64,26 @@ def read_mcap_ros2(mcap_path):
     return out
 
 
+def read_raw(mcap_path):
+    """{topic: (schema name, schema text, [(log_time, CDR bytes)] sorted)} with ``mcap.reader``, undecoded."""
+    from mcap.reader import make_reader
+
+    out = {}
+    with open(mcap_path, "rb") as fh:
+        for schema, channel, message in make_reader(fh).iter_messages():
+            entry = out.setdefault(channel.topic, (schema.name, schema.data, []))
+            entry[2].append((message.log_time, message.data))
+    return {topic: (name, text, sorted(records)) for topic, (name, text, records) in out.items()}
+
+
+def same_cdr(a, b):
+    """Whether two CDR serialisations hold the same message for certain without decoding them: equal bytes, or
+    one the other plus a tail shorter than the 8-byte alignment (rclpy's buffer is rmw's size estimate: bytes
+    after the message's end, which a decoder never reads). False means: decode to compare."""
+    short, long_ = sorted((a, b), key=len)
+    return a == b or (len(long_) - len(short) < 8 and long_.startswith(short))
+
+
 def strip_constants(records):
     """rosbags keeps a message's constants as fields (``SOLVER_OK=0``); the others do not: drop upper-case keys."""
 
