@@ -25,7 +25,7 @@ class PlantDouble:
     bandwidth_hz: float = 400.0  # phase shift scale: psi = -atan(bw / (f - f_r))
     tau_vibration: float = 0.01  # [s]
     tau_speed: float = 0.02  # [s]
-    speed_per_volt: float = 0.33  # no-load speed per sensor volt [rad/s/V]
+    speed_per_volt: float = 0.41  # no-load speed per sensor volt [rad/s/V] (usr60's calibration: 28.1 rad/s at 68.8 V)
     stall_torque_per_volt: float = 0.008  # [N m per sensor V]
     load_torque: float = 0.0  # [N m]
     capacitance: float = 13e-9  # per phase [F]

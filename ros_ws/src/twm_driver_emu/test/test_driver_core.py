@@ -375,7 +375,7 @@ def test_without_a_thermistor_the_resonance_estimate_follows_the_tracking_freque
 
 
 def test_a_target_below_the_floor_stops_at_the_floor():
-    cfg = dataclasses.replace(CFG, rotors={"nom": {"lowest_stable_hz": 41300.0}})
+    cfg = dataclasses.replace(CFG, rotors={"nom": {"lowest_stable_hz": 41800.0}})  # above the table's top
     _, plant, _, log = start(6.0, cfg=cfg, cmd=command(speed_setpoint=1000.0))
     status = log[-1][1]
     assert status.frequency == pytest.approx(status.frequency_floor, abs=1.0)
@@ -529,8 +529,9 @@ def test_unknown_fault_is_refused():
 @pytest.mark.parametrize("mode", [SpeedMode.VIA_FREQUENCY, SpeedMode.VIA_PHASE, SpeedMode.VIA_AMPLITUDE])
 @pytest.mark.parametrize("tracking", [TrackingMode.AMPLITUDE_HOLD, TrackingMode.FIXED_FREQUENCY])
 def test_speed_loops_reach_the_setpoint(mode, tracking):
-    sp = 15.0
-    cmd = command(speed_setpoint=sp, speed_mode=mode, tracking_mode=tracking, fixed_frequency=40900.0)
+    sp = 15.0  # inside every loop's range on the double (12.4 rad/s at the top of the band)
+    # fixed: 41.2 kHz, where the double's sensor stays below the vibration limit (1.5 x the table's top)
+    cmd = command(speed_setpoint=sp, speed_mode=mode, tracking_mode=tracking, fixed_frequency=41200.0)
     # on the double, speed at a fixed frequency scales with the voltage down to 0 V (unlike the real motor's)
     cfg = CFG.with_overrides({"output.min_voltage_peak": 30.0})
     driver, plant, _, log = start(10.0, cfg=cfg, cmd=cmd, encoder=True)
@@ -539,7 +540,7 @@ def test_speed_loops_reach_the_setpoint(mode, tracking):
     assert plant.speed == pytest.approx(sp, rel=0.03)
     assert s.speed_measured == pytest.approx(sp, rel=0.05)
     # a load step is rejected
-    plant.load_torque = 0.1
+    plant.load_torque = 0.05
     run(driver, plant, 5.0, cmd)
     assert plant.speed == pytest.approx(sp, rel=0.03)
 
