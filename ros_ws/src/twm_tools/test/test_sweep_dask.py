@@ -18,20 +18,21 @@ from distributed import Client
 from twm_tools import cli
 from twm_tools.sweep import spec
 
-# 3 gains x (2 loads, a driver setting refused at 1 s): 9 runs, 3 of them fail at t = 1 s
+# 3 gains x (2 loads, a load that overpowers the motor from 1 s: the model leaves its envelope and stops):
+# 9 runs, 3 of them fail
 SPEC = {
     "schema": "twm-sweep/1",
     "name": "dask_check",
     "scenario": {
-        "schema": "twm-scenario/1", "name": "dask_check_base", "duration": 2.0,
+        "schema": "twm-scenario/1", "name": "dask_check_base", "duration": 3.0,
         "model": {"preset": "usr60", "ambient_temperature": 25.0}, "driver": {"preset": "usr60"},
         "steps": [{"enable": True, "speed": 12.0, "tracking": "amplitude_hold", "speed_mode": "open_loop"},
                   {"at": 1.0, "load": {"constant_torque": 0.1}}],
     },
     "grid": {"driver.tracking.amplitude_gain_hz_per_s": [1000, 3000, 10000]},
     "list": [{"steps[1].load.constant_torque": 0.1}, {"steps[1].load.constant_torque": 0.3},
-             {"steps[1].driver_params.frequency.start_hz": 50000.0}],
-    "metrics": {"window": [1.0, 2.0], "steady": 0.3},
+             {"steps[1].load.constant_torque": 5.0}],
+    "metrics": {"window": [2.0, 3.0], "steady": 0.3},  # (the start-up sweep ends near 2 s)
 }
 RUNS, FAILING = 9, 3
 TIMEOUT = 240.0  # [s] wall, for any one sweep on a loaded machine
@@ -84,12 +85,12 @@ def test_serial_sweep_records_every_run_and_the_failures_with_their_error(serial
     bad = [r for r in table if r["status"] != "ok"]
     assert len(table) == RUNS and len(bad) == FAILING
     for r in bad:
-        assert r["steps[1].driver_params.frequency.start_hz"] == 50000.0
-        assert "frequency.start_hz" in r["error"] and "scenario step 1 at 1 s" in r["error"]
+        assert r["steps[1].load.constant_torque"] == 5.0
+        assert r["error"].startswith("ModelFailed: rotor speed") and "outside the model's envelope" in r["error"]
         assert r["settling_time_s"] is None
     for r in table:
         if r["status"] == "ok":
-            assert sum(v for k, v in r.items() if k.startswith("time_")) == pytest.approx(2.0)  # the duration
+            assert sum(v for k, v in r.items() if k.startswith("time_")) == pytest.approx(3.0)  # the duration
             assert r["time_sweeping_s"] > 0.5 and r["time_tracking_s"] > 0.0
             assert r["energy_in_j"] > max(r["energy_out_j"], 0.0)  # (0.3 N m during the sweep backdrives it)
     for r in table:  # --keep-bags: the run directory of each run that finished

@@ -77,8 +77,8 @@ def test_a_rerun_replaces_a_run_directory_whole(tmp_path):
     ({"grid": {"ambient": [10.0, 20.0, 30.0], "steps[1].load.constant_torque": [0.1, 0.2]}}, (2, 1)),
     ({"random": {"samples": 6, "seed": 1, "axes": {"ambient": {"uniform": [10.0, 30.0]},
                                                    "steps[0].speed": {"uniform": [5.0, 9.0]}}}}, (2, 1)),  # scatter
-    ({"grid": {"ambient": [1e1, 1e3], "model.cooling": ["natural", "forced_air"]},
-      "plot": {"x": "ambient", "facet": "model.cooling"}}, (2, 1)),  # lines, a line per facet value
+    ({"grid": {"driver.tracking.amplitude_gain_hz_per_s": [1e2, 1e4], "model.cooling": ["natural", "forced_air"]},
+      "plot": {"x": "driver.tracking.amplitude_gain_hz_per_s", "facet": "model.cooling"}}, (2, 1)),  # lines (log x)
 ])
 def test_plots_have_a_row_per_metric_and_a_column_per_facet_value(tmp_path, fields, shape):
     s = make(**{"plot": {"metrics": ["overshoot_pct", "settling_time_s"], **fields.pop("plot", {})}, **fields})

@@ -51,10 +51,15 @@ def run_id(scenario: Scenario, model: dict, driver: dict, settings: metrics.Sett
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
+class ModelFailed(RuntimeError):
+    """The run's motor left the model's envelope (twm_model.interface.ENVELOPE) and stopped: the reason."""
+
+
 def execute(run: Run, keep_bags: bool = False) -> dict:
     """Run ``run`` in this process; returns its record.
 
-    The record: ``run_id``; ``status`` ``"ok"`` or ``"failed"``; ``error`` (the exception, for a failed run);
+    The record: ``run_id``; ``status`` ``"ok"`` or ``"failed"`` (an exception, or the model stopped outside its
+    envelope: :class:`ModelFailed`); ``error`` (the exception, for a failed run);
     ``metrics`` (:data:`~twm_tools.sweep.metrics.COLUMNS`, empty for a failed run); ``files``: with
     ``keep_bags``, the run directory's files (``scenario.yaml``, ``run.yaml``, ``bag/...``) as relative path
     -> bytes, so that a worker on another machine needs no shared file system.
@@ -63,8 +68,11 @@ def execute(run: Run, keep_bags: bool = False) -> dict:
     with tempfile.TemporaryDirectory(prefix="twm-sweep-") as tmp:
         run_dir = pathlib.Path(tmp) / run.id
         try:
-            Engine(run.scenario, run_dir=run_dir, model_params=run.model, driver_params=run.driver,
-                   record=keep_bags, observers=[collector]).run()
+            engine = Engine(run.scenario, run_dir=run_dir, model_params=run.model, driver_params=run.driver,
+                            record=keep_bags, observers=[collector])
+            engine.run()
+            if engine.plant.motor.failed:  # left its envelope: the model stopped, its metrics would mislead
+                raise ModelFailed(engine.plant.motor.failed)
             values = collector.metrics()
         except Exception as exc:  # noqa: BLE001 - a failed run is recorded with its error; the sweep goes on
             return failed(run.id, exc)
