@@ -136,9 +136,9 @@ def test_bad_commands_are_rejected_with_diagnostics_and_stale_ones_drop_the_driv
                                                           "stator_temperature", "interface_torque"))
     texts = [(s.message, {kv.key: kv.value for kv in s.values}) for d in graph.diagnostics for s in d.status
              if s.name == "twm_model: motor"]
-    assert any("rejected" in msg for msg, _ in texts)
-    assert int(texts[-1][1]["rejected_commands"]) >= 4
-    reasons = " ".join(v["last_rejection"] for _, v in texts)
+    assert any("last input refused: drive_command: DriveCommand." in msg for msg, _ in texts)
+    assert int(texts[-1][1]["drive_command_refused"]) >= 4
+    reasons = " ".join(v["last_refusal"] for _, v in texts)
     assert "amplitude_a" in reasons and "frequency" in reasons
     assert any("timed out" in msg for msg, _ in texts)
     assert graph.states[-1].input_power == 0.0  # drive off
@@ -167,9 +167,9 @@ def test_in_real_time_the_node_takes_each_period_s_commands_and_rejects_bad_ones
     assert graph.states[-1].drive_frequency == 40.8e3
     graph.command = _command(frequency=10e3)
     n = len(graph.diagnostics)
-    rejected = lambda: [s for d in graph.diagnostics[n:] for s in d.status if "rejected" in s.message]  # noqa: E731
+    rejected = lambda: [s for d in graph.diagnostics[n:] for s in d.status if "refused" in s.message]  # noqa: E731
     graph.spin_until(rejected)
-    assert "frequency" in {kv.key: kv.value for kv in rejected()[0].values}["last_rejection"]
+    assert "frequency" in {kv.key: kv.value for kv in rejected()[0].values}["last_refusal"]
     assert graph.states[-1].speed > 1.0 and graph.states[-1].drive_frequency == 40.8e3  # the last good drive
     graph.silent = True  # stale after command_timeout (rejected commands never refreshed it)
     graph.spin_until(lambda: graph.states[-1].input_power == 0.0)
