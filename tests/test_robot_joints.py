@@ -20,6 +20,7 @@ from joint_hw_standin import HardwareInfo, StandIn, hardware_info
 from sensor_msgs.msg import JointState
 from std_srvs.srv import SetBool
 
+from twm_driver_emu.driver import load_config
 from twm_joint.core import robot as robot_file
 from twm_joint.core.arm import PlanarArm
 from twm_msgs.msg import DriverStatus, MotorState
@@ -223,8 +224,8 @@ def test_two_runs_are_bit_identical(arm_runs):
     for ns, d in b.cycles.items():
         c = a.cycles[ns]
         assert (c.position, c.velocity, c.effort) == (d.position, d.velocity, d.effort), ns
-    for motor in run_b.motor_state:
-        common = run_a.motor_state[motor].keys() & run_b.motor_state[motor].keys()
+    for motor in run_b.motor_state:  # (a tick past the end may arrive before the runs stop)
+        common = {ns for ns in run_a.motor_state[motor].keys() & run_b.motor_state[motor].keys() if ns <= end}
         assert len(common) == len(b.cycles), motor
         for ns in common:
             s, t = run_a.motor_state[motor][ns], run_b.motor_state[motor][ns]
@@ -260,7 +261,10 @@ PENDULUM = {
     "arm": {"links": [{"joint": "pivot", "length": 0.3, "mass": 0.5, "payload": 2.5}]},
 }
 T_LIFT, T_SLOW, T_PENDULUM_END = 1.2, 2.2, 3.4  # [s]: asked to lift, then to go down slowly, the end
-LIFT, SLOW = 3.0, -0.03  # [rad/s]
+#: [rad/s] at the joint: far beyond the motor; and down at 40 % of the lowest speed the driver's table holds
+#: (its first point: 0.236 rad/s at the motor, 10:1), below which it cannot run
+LIFT = 3.0
+SLOW = -0.4 * load_config("usr60").tracking.calibration_speed_rad_s[1] / PENDULUM["joints"]["pivot"]["gear_ratio"]
 
 
 def pendulum_controller(t, positions):
