@@ -2,7 +2,9 @@
 
 :mod:`.fields`: :class:`Field` (type, unit, allowed range, meaning) grouped into an :class:`Interface` per
 input, the one checker, and :class:`Refused`, whose text names field, value and range. :mod:`.counts`:
-:class:`InputCounts`, the exact counts of taken, refused and lost inputs a node reports.
+:class:`InputCounts`, the exact counts of taken, refused and lost inputs a node reports. :mod:`.cdr`:
+zero-padded CDR serialisation (the same message, the same bytes), from the type descriptions of
+:mod:`.ros_types`.
 """
 
 from .counts import InputCounts, publisher_id, sequence_number

@@ -17,7 +17,7 @@ from rclpy.serialization import serialize_message
 from twm_bag_compare import by_topic, plain, read_both
 from twm_tools_peer import PERIOD, T0, TOPICS, expected
 
-from twm_tools import ros_types
+from twm_interface import ros_types
 from twm_tools.bag_reader import Bag, BagError
 from twm_tools.bag_writer import BagWriter, qos_profile, repair, salvage
 

@@ -16,8 +16,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from sensor_msgs.msg import JointState, Temperature
 from std_msgs.msg import Float64, String
 
+from twm_interface import cdr, ros_types
 from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback, MotorState
-from twm_tools import cdr, ros_types
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 anything = st.floats(width=64)  # NaN and inf too: a bag must carry what was published

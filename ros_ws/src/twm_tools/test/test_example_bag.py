@@ -15,7 +15,8 @@ from rclpy.executors import SingleThreadedExecutor
 from twm_bag_compare import by_topic, plain, read_both
 from twm_command import twm_executable
 
-from twm_tools import ros_types, scenario
+from twm_interface import ros_types
+from twm_tools import scenario
 from twm_tools.bag_reader import Bag
 from twm_tools.engine import Engine
 from twm_tools.rerun_view import convert, read_rrd, screenshot

@@ -14,7 +14,7 @@ from twm_bag_compare import by_topic, plain, read_both
 from twm_command import twm_executable
 from twm_tools_peer import PERIOD, T0, TOPICS, expected
 
-from twm_tools import ros_types
+from twm_interface import ros_types
 from twm_tools.bag_writer import BagWriter
 from twm_tools.recorder import Recorder
 from twm_tools.replay import Replayer, parse_remap

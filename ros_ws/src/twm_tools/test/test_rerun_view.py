@@ -19,7 +19,7 @@ from rerun.chunk import RrdReader
 from twm_command import twm_executable
 from twm_tools_peer import PERIOD, T0, TOPICS, expected
 
-from twm_tools import ros_types
+from twm_interface import ros_types
 from twm_tools.bag_writer import BagWriter
 from twm_tools.rerun_view import SERIES, LiveView, RerunLogger, blueprint, convert, read_rrd, screenshot, screenshot_cli
 

@@ -11,7 +11,7 @@ from mcap.reader import make_reader
 from mcap.records import Message
 from mcap.stream_reader import StreamReader
 
-from twm_tools import ros_types
+from twm_interface import ros_types
 from twm_tools.bag_writer import METADATA_FILE, find_mcap, parse_qos
 
 

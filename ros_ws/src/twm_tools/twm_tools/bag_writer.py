@@ -34,7 +34,7 @@ from mcap.opcode import Opcode
 from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema, Statistics
 from mcap.stream_reader import StreamReader, breakup_chunk
 
-from twm_tools import ros_types
+from twm_interface import ros_types
 from twm_tools.mcap_file import McapFile
 
 METADATA_FILE = "metadata.yaml"

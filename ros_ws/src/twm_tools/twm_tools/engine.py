@@ -9,7 +9,7 @@ run here in the order the graph imposes, so the states are the ones the nodes co
 
 * :class:`Plant`: the motor and its driver, one tick at a time, each tick's messages as field mappings;
 * :class:`Engine`: a :class:`~twm_tools.scenario.Scenario` on a plant, recorded into a run directory like a
-  graph run's (the bag has the same topics, types and stamps; its CDR from :mod:`twm_tools.cdr`);
+  graph run's (the bag has the same topics, types and stamps; its CDR from :mod:`twm_interface.cdr`);
 * :class:`Session`: a plant stepped by a script or a test, with the API of the graph harness.
 """
 
@@ -29,11 +29,11 @@ from twm_driver_emu.driver import Command, Feedback
 from twm_driver_emu.interface import NODE_PARAMETERS as DRIVER_NODE_PARAMETERS
 from twm_driver_emu.runtime import AUX_INPUTS
 from twm_driver_emu.runtime import from_parameters as driver_runtime
+from twm_interface import cdr
 from twm_model import outputs
 from twm_model.interface import LOAD_PARAMETERS
 from twm_model.runtime import PARAMETERS
 from twm_model.runtime import from_parameters as motor_runtime
-from twm_tools import cdr
 from twm_tools.bag_writer import BagWriter
 from twm_tools.scenario import (
     FAULTS,

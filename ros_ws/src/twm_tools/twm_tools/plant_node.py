@@ -47,11 +47,11 @@ from sensor_msgs.msg import JointState, Temperature
 from std_msgs.msg import Float64
 
 from twm_driver_emu.runtime import NODE_PARAMETERS, node_parameters
+from twm_interface import cdr
 from twm_model.node import TakenByTheNode
 from twm_model.runtime import PARAMETERS as MODEL_PARAMETERS
 from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback, MotorState, ShaftLoad
 from twm_msgs.srv import InjectFault, Reset, SetLoad
-from twm_tools import cdr
 from twm_tools.engine import IDLE_COMMAND, TOPICS, Plant
 from twm_tools.scenario_runner import RunError
 

@@ -32,7 +32,8 @@ import time
 from rclpy.node import Node
 from rclpy.utilities import remove_ros_args
 
-from twm_tools import cdr, ros_qos, ros_types
+from twm_interface import cdr, ros_types
+from twm_tools import ros_qos
 from twm_tools.bag_writer import BagWriter
 from twm_tools.ros_session import ros_session
 
@@ -201,7 +202,7 @@ class Recorder:
     def write(self, topic: str, msg, log_time: int, type_name: str | None = None):
         """Write a message straight into the bag (no DDS round trip): for what this process publishes itself.
 
-        ``msg`` is a message instance (serialised by :mod:`twm_tools.cdr`: zero padding, so the bytes are the
+        ``msg`` is a message instance (serialised by :mod:`twm_interface.cdr`: zero padding, so the bytes are the
         same every run) or its CDR bytes (then ``type_name`` is required).
         """
         if self.closed:

@@ -29,7 +29,8 @@ from rclpy.qos import QoSProfile
 from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
 
-from twm_tools import ros_qos, ros_types
+from twm_interface import ros_types
+from twm_tools import ros_qos
 from twm_tools.bag_reader import Bag, BagError
 from twm_tools.recorder import cdr_stamp_ns, stamp_offset
 from twm_tools.ros_session import ros_session

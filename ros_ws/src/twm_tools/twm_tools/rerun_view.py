@@ -39,7 +39,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from twm_driver_emu.driver.constants import STATE_NAMES
-from twm_tools import ros_types
+from twm_interface import ros_types
 
 TIME = "time"
 STAMP = "stamp"

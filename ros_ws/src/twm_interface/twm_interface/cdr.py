@@ -19,7 +19,7 @@ from __future__ import annotations
 import functools
 import struct
 
-from twm_tools import ros_types
+from twm_interface import ros_types
 
 #: type_description_interfaces/FieldType ids of the primitives: (struct code, size)
 PRIMITIVES = {
@@ -165,3 +165,9 @@ def values_of(msg):
             v = list(v)  # numpy arrays and array.array
         out[name] = v
     return out
+
+
+def message_bytes(msg):
+    """The CDR bytes of an rclpy message, zero-padded: what a node publishes (``publisher.publish(bytes)``) so
+    that the same message gives the same bytes on the wire and in a bag every run."""
+    return serialize(ros_types.type_name_of(msg), values_of(msg))
