@@ -32,7 +32,7 @@ from twm_driver_emu.driver import Command, Feedback
 from twm_driver_emu.driver.settings import SETTINGS
 from twm_driver_emu.runtime import from_parameters, node_parameters
 from twm_driver_emu.runtime import stamp_seconds as runtime_stamp_seconds
-from twm_interface import publisher_id, sequence_number
+from twm_interface import cdr, publisher_id, sequence_number
 from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback
 from twm_msgs.srv import InjectFault
 
@@ -183,7 +183,7 @@ class DriverNode(Node):
                 level=d["level"], name=d["name"], message=d["message"], hardware_id=d["hardware_id"],
                 values=[KeyValue(key=k, value=v) for k, v in d["values"]]) for d in statuses])
             arr.header.stamp = self.get_clock().now().to_msg()
-            self.pub_diag.publish(arr)
+            self.pub_diag.publish(cdr.message_bytes(arr))
 
     def _feedback_stamp(self, t):
         """The header stamp of the feedback sample stamped ``t`` [s]; forgets the older ones."""
@@ -197,14 +197,16 @@ class DriverNode(Node):
         self.pub_drive.publish(cmd)
         st = DriverStatus(**outputs.driver_status(update.status))
         st.header.stamp = stamp
-        self.pub_status.publish(st)
+        # strings and diagnostics serialised with zero padding (rclpy leaves it uninitialised): the same
+        # status gives the same bytes every run
+        self.pub_status.publish(cdr.message_bytes(st))
         if update.diagnostics:
             d = outputs.diagnostic_status(update.status, self.get_name(), self.config.preset)
             ds = DiagnosticStatus(level=d["level"], name=d["name"], message=d["message"], hardware_id=d["hardware_id"],
                                   values=[KeyValue(key=k, value=v) for k, v in d["values"]])
             arr = DiagnosticArray(status=[ds])
             arr.header.stamp = stamp
-            self.pub_diag.publish(arr)
+            self.pub_diag.publish(cdr.message_bytes(arr))
 
     # -- watchdogs --------------------------------------------------------------------------------------------
 

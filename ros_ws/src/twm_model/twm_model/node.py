@@ -25,7 +25,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState, Temperature
 from std_msgs.msg import Float64
 
-from twm_interface import Refused, publisher_id, sequence_number
+from twm_interface import Refused, cdr, publisher_id, sequence_number
 from twm_msgs.msg import DriveCommand, ElectricalFeedback, MotorState
 from twm_msgs.srv import Reset, SetLoad
 
@@ -110,7 +110,7 @@ class MotorModelNode(Node):
         self.create_service(SetLoad, "set_load", self._on_set_load)
         self.add_on_set_parameters_callback(self._on_parameters)
 
-        self._last_diagnostic = None  # (stamp ns, DiagnosticArray) last published
+        self._last_diagnostic = None  # (stamp ns, its DiagnosticArray CDR bytes) last published
         self._mirroring = False  # SetLoad is setting the load_* parameters it has applied
         self._lock = threading.RLock()
         self._sync = threading.Condition(self._lock)
@@ -344,8 +344,9 @@ class MotorModelNode(Node):
                                   values=[KeyValue(key=k, value=v) for k, v in values["values"]])
         arr = DiagnosticArray(status=[status])
         arr.header.stamp = Time(sec=int(ns // 1_000_000_000), nanosec=int(ns % 1_000_000_000))
-        self.pub_diag.publish(arr)
-        self._last_diagnostic = (ns, arr)
+        data = cdr.message_bytes(arr)  # zero padding: rclpy's serialisation leaves it uninitialised
+        self.pub_diag.publish(data)
+        self._last_diagnostic = (ns, data)
 
 
 def main(argv=None):
