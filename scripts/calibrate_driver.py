@@ -40,8 +40,8 @@ from twm_model.runtime import KELVIN, PARAMETERS, from_parameters
 
 CONFIG_DIR = pathlib.Path(__file__).resolve().parents[1] / "ros_ws/src/twm_driver_emu/twm_driver_emu/config"
 POINTS = 24  # frequencies of the speed table
-#: The dynamometer's inertia on the bench's shaft [kg m^2] (about twice the USR60 rotor's: a bare rotor
-#: squeals near no load, a Hopf instability of the contact, see README "Known limits").
+#: The dynamometer's inertia on the bench's shaft [kg m^2] (about twice the USR60 rotor's), as a factory
+#: rig couples one.
 BENCH_INERTIA = 1e-5
 SETTLE_S, AVERAGE_S = 1.0, 0.3  # hold at each point, and the part of it averaged [s]
 TABLE_KEYS = ("tracking.calibration_speed_rad_s", "tracking.calibration_sensor_v",

@@ -1,7 +1,7 @@
 """The driver's factory calibration against the motor model it runs on (scripts/calibrate_driver.py writes it).
 
 Open loop (amplitude hold, speed mode open loop) at no load, the motor on the calibration bench's inertia
-(the dynamometer: a bare rotor squeals near no load, README "Known limits"): on a cold motor every setpoint
+(the dynamometer of scripts/calibrate_driver.py): on a cold motor every setpoint
 of the calibrated range is met within 5 %; a warm motor runs slower at the same sensor amplitude, by as much
 as the printed table shows (the drift the README quotes). When the motor model changes, re-run
 ``scripts/calibrate_driver.py``: these tests say when it is due.

@@ -33,6 +33,7 @@ The counts (sequences, steps) are printed; ``--hypothesis-show-statistics`` show
 
 import copy
 import math
+import os
 
 import numpy as np
 import pytest
@@ -54,6 +55,8 @@ SEQUENCE_S = 0.8  # s of each driven sequence
 BENCH_INERTIA = 1e-5  # kg m^2 (scripts/calibrate_driver.py)
 CFG = load_config("usr60", ROTOR)
 T_MAX = CFG.protection.temperature_limit_c + 10.0  # degC
+#: Random sequences per property: 60 in make test (~1 min each); TWM_INVARIANT_EXAMPLES=2000 for a thorough run.
+EXAMPLES = int(os.environ.get("TWM_INVARIANT_EXAMPLES", "60"))
 SLOW = [HealthCheck.function_scoped_fixture, HealthCheck.too_slow]  # one engine step is ~1 ms
 COUNTS = {"sequences": 0, "steps": 0}
 
@@ -75,7 +78,7 @@ def _session(rotor=ROTOR, inertia=0.0, ambient=22.0, speed=None, direction=1, lo
 @pytest.fixture(scope="module")
 def starts():
     """Running and resting states: tracking either way at low and high speed, under load, idle, at rest, and
-    the bare nom rotor in its squeal band (README "Known limits")."""
+    the bare nom rotor at 20 rad/s."""
     idle = _session(speed=10.0)
     idle.set_command(speed_setpoint=0.0)
     idle.run(idle.next_ns * 1e-9 + 1.0)
@@ -226,7 +229,7 @@ def _apply(g, kind, args):
         g.set_model_parameters(ambient_temperature=args[0], cooling=args[1])
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=SLOW)
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=SLOW)
 @given(start=st.integers(0, 6), plan=st.lists(st.tuples(st.floats(0.0, 0.6), events), min_size=1, max_size=4))
 def test_the_driven_motor_keeps_its_physical_invariants(starts, no_load_speed_max, start, plan):
     g = fork(starts[start], starts[start].plant.motor.sim)
@@ -254,7 +257,7 @@ def motor(starts):
     return starts[1].plant.motor.sim  # running at 6 rad/s
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=SLOW)
+@settings(max_examples=EXAMPLES, deadline=None, suppress_health_check=SLOW)
 @given(plan=st.lists(st.tuples(st.integers(0, 99), motor_events), min_size=1, max_size=6))
 def test_the_motor_alone_keeps_its_physical_invariants(motor, no_load_speed_max, plan):
     sim = fork(motor, motor)
