@@ -234,6 +234,12 @@ class MotorRuntime:
         self.inputs.take("set_load")
         self._set_load(request)
 
+    def set_period_load(self, **fields):
+        """A load computed for the period ahead by whoever composes the motor (a robot arm's, on top of the
+        SetLoad load), checked as SetLoad's fields but no SetLoad request: not counted as one. Raises
+        :class:`~twm_interface.Refused` (the load is kept)."""
+        self._set_load(SET_LOAD.defaults() | SET_LOAD.check_all(fields))
+
     def _set_load(self, r):
         self.sim.set_load(Load(constant=r["constant_torque"], viscous=r["viscous"], stiffness=r["stiffness"],
                                spring_zero=r["spring_zero"], use_external=r["use_topic"], inertia=r["inertia"],

@@ -146,3 +146,26 @@ def test_a_stamped_shaft_load_acts_from_its_tick_with_its_inertia(graph):
         assert all(s.load_torque == torque for s in states[k1 + 1:]), ns
     a, b = (out[ns][1][(n - 1) * 10_000_000].speed for ns in ("a", "b"))
     assert b / a == pytest.approx(0.5, rel=0.02)  # (torque - friction) / (rotor + load inertia)
+
+
+def test_a_shaft_load_beyond_what_the_model_takes_is_refused_and_the_plant_runs_on(graph):
+    """A ShaftLoad that, on top of the SetLoad load, is outside SetLoad's declared range (10 N m): refused with
+    a warning, the last load holds, the plant runs to its end (it used to die of the uncaught refusal)."""
+    from std_msgs.msg import Header
+
+    from twm_msgs.msg import ShaftLoad
+
+    _, states = _listen(graph, "/twm")
+    loads = graph.node.create_publisher(ShaftLoad, "/twm/shaft_load", 100)
+    commands = graph.node.create_publisher(DriverCommand, "/twm/driver_command", 100)
+
+    def on_state(msg):
+        commands.publish(DriverCommand(header=msg.header))  # drive off
+        loads.publish(ShaftLoad(header=Header(stamp=msg.header.stamp), torque=10.0, inertia=0.0))
+
+    graph.node.create_subscription(JointState, "/twm/joint_states", on_state, 100)
+    plant = graph.start("plant", "twm_plant", "twm_tools", {"duration": 0.3},
+                        sections={"/twm/twm_model": {"shaft_load_sync": True}})
+    graph.spin_until(lambda: not plant.alive() and len(states) >= 31, "the plant's 0.3 s", 120, procs=[])
+    assert plant.proc.returncode == 0
+    assert len(states) == 31 and all(s.load_torque == 0.0 and s.speed == 0.0 for s in states.values())

@@ -47,7 +47,7 @@ from sensor_msgs.msg import JointState, Temperature
 from std_msgs.msg import Float64
 
 from twm_driver_emu.runtime import NODE_PARAMETERS, node_parameters
-from twm_interface import cdr
+from twm_interface import Refused, cdr
 from twm_model.node import TakenByTheNode
 from twm_model.runtime import PARAMETERS as MODEL_PARAMETERS
 from twm_msgs.msg import DriveCommand, DriverCommand, DriverStatus, ElectricalFeedback, MotorState, ShaftLoad
@@ -213,8 +213,12 @@ class Motor:
         if self.shaft_load is not None:
             torque, inertia = self.shaft_load
             load = self.plant.load  # SetLoad's fields
-            self.plant.motor.set_load(**{**load, "constant_torque": load["constant_torque"] + torque,
-                                         "inertia": load["inertia"] + inertia})
+            try:
+                self.plant.motor.set_period_load(**{**load, "constant_torque": load["constant_torque"] + torque,
+                                                    "inertia": load["inertia"] + inertia})
+            except Refused as exc:  # beyond what the model takes: the last load holds
+                self.model_node.get_logger().warn(f"shaft_load + SetLoad refused ({exc}): the last load holds",
+                                                  throttle_duration_sec=5.0)
 
     def _publish(self, k, start, upto):
         """Publish the tick's messages (as CDR bytes: rclpy's conversion of a message costs more than the
