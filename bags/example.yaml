@@ -3,7 +3,7 @@ scenario: example
 mode: stepping
 duration_s: 6.0
 messages: 4225
-mcap_bytes: 293840
+mcap_bytes: 293758
 model_parameters:
   preset: usr60
   ambient_temperature: 30.0

@@ -413,3 +413,22 @@ def test_unpowered_the_rotor_rides_the_ring_down_of_a_pumped_wave_then_is_held(o
             break
     sim.step(1)
     assert sim.snapshot().speed == 0.0 and sim.snapshot().held
+
+
+def test_a_weak_drive_far_off_resonance_lets_the_rotor_stop_and_the_energy_balance_close(usr60):
+    """Running, then 2 V on one phase at the band's lower edge: the wave falls below the map, where the rotor
+    meets friction alone. It stops, and the energy balance closes: the explicit step of the map's torque
+    blended into friction (steep in Ω) used to make the speed jump across zero every step at the deepest split,
+    dissipating ~0.14 W the wave never gave."""
+    sim = _simulator(usr60)
+    sim.set_drive(Drive.symmetric(150.0, 41300.0))
+    sim.step(1000)
+    assert sim.snapshot().speed > 1.0
+    e0, s0 = copy.copy(sim.energy), sim.stored_energy()
+    sim.set_drive(Drive(0.0, 2.0, 38500.0, 0.0))
+    sim.step(1000)
+    e, s = sim.energy, sim.stored_energy()
+    assert sim.snapshot().speed == 0.0
+    residual = (e.electrical - e0.electrical) - (e.load - e0.load) - (e.dissipated - e0.dissipated) - (
+        s.mechanical - s0.mechanical) + (e.external - e0.external)
+    assert abs(residual) <= 1e-4  # [J]: the wave and the rotor held ~0.8 mJ; the old run was 0.14 J off

@@ -538,7 +538,8 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, cp_tab, v_
     while the wave or the speed ratio would change by more than MAX_CHANGE in one step, or while the step's
     change of the stored mechanical energy (wave, rotor, spring) differs from the trapezoid of its power flows
     (:func:`_powers` at both ends, the end from a map lookup there) by more than ENERGY_TOLERANCE of them.
-    Without a wave, the envelope decays alone and the shaft is held or slides by Coulomb friction
+    With a wave below the map's smallest amplitude, or none, the envelope moves alone (drive, damping and the
+    contact's forces at the map's edge coefficients) and the shaft is held or slides by Coulomb friction
     (:func:`_coulomb`).
 
     J is kept while h and the wave/no-wave case stay the same, a wave is inside the map and the state stays
@@ -604,10 +605,12 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, cp_tab, v_
         size = max(np.sqrt(abs(zc) ** 2 + abs(zs) ** 2), a_min)
         crest = omega * crest_factor * size
         major = 0.5 * max(abs(zc + 1j * zs), abs(zc - 1j * zs))
-        wave = major >= NO_WAVE * a_top
-        # near where J was taken, not across the no-wave threshold (J changes form) nor in a wave below the
-        # map (its torque blends into friction, steep in Ω)
-        near = (have_ref and wave == ref_wave and (major >= a_min or not wave)
+        # the rotor follows the map's torque only where the map holds: below its smallest amplitude (or with
+        # no wave) it is held or slides by Coulomb friction, which an explicit step of the map's torque, blended
+        # into friction steep in Ω, would make jump across zero speed without losing energy
+        wave = major >= a_min
+        # near where J was taken, not across the threshold (J changes form)
+        near = (have_ref and wave == ref_wave
                 and np.sqrt(abs(zc - ref_zc) ** 2 + abs(zs - ref_zs) ** 2) <= reuse * size
                 and abs(speed - ref_speed) <= reuse * crest)
         if not near and not looked_up:
@@ -711,15 +714,23 @@ def _advance(state, n_steps, dt, maps, g_v, g_ts, lam_tab, theta_tab, cp_tab, v_
             out[O_TORQUE] = contact[4]
         else:
             new_speed, new_angle, held, friction = _coulomb(speed, angle, h, inertia, load, fric)
-            # the stator's side at both ends; the friction takes what the shaft loses in the step
-            _powers(z_new[0], z_new[1], 0j, 0j, q, lam, theta, cp, v_a, v_b, omega, 0.0, 0.0, load, p_end)
+            # the stator keeps the contact's forces (the map's edge coefficients), which take energy from the
+            # wave: the stator's side and that at both ends; the friction takes what the shaft loses in the step
+            f_ce = f_se = 0j
+            if abs(z_new[0]) + abs(z_new[1]) > 0.0:
+                _lookup(maps, freq, temp_r, z_new[0], z_new[1], new_speed, crest_factor, a_min, fric, passive, out,
+                        jf_end, cache, contact)
+                f_ce, f_se = contact[0] + 1j * contact[1], contact[2] + 1j * contact[3]
+            _powers(z_new[0], z_new[1], f_ce, f_se, q, lam, theta, cp, v_a, v_b, omega, 0.0, 0.0, load, p_end)
             for i in (P_L_ELEC, P_L_STATOR):
                 ledger[i] += 0.5 * h * (p_start[i] + p_end[i])
+            wave_work = 0.5 * h * (p_start[P_L_CONTACT] + torque * speed + p_end[P_L_CONTACT])  # from the wave
             load_work = 0.5 * h * ((load[0] + load[1] * speed + load[4]) * speed
                                    + (load[0] + load[1] * new_speed + load[4]) * new_speed)
             spring = 0.5 * load[2] * ((new_angle - load[3]) ** 2 - (angle - load[3]) ** 2)
             ledger[P_L_LOAD] += load_work
-            ledger[P_L_CONTACT] += 0.5 * inertia * (speed * speed - new_speed * new_speed) - load_work - spring
+            ledger[P_L_CONTACT] += (wave_work + 0.5 * inertia * (speed * speed - new_speed * new_speed) - load_work
+                                    - spring)
             state[LOCKED] = 1.0 if held else 0.0
             out[O_TORQUE] = friction
             looked_up = False
