@@ -134,6 +134,8 @@ class Watch:
         self.released = 0.0  # [J]: the energy the load's spring has given to the shaft
         self.works = [0.0] * (lag + 1)  # [J]: the load's work on the shaft in the last steps of sim
         self.last = None  # (speed [rad/s], |τ_load| [N m], unpowered and no wave) of the last state checked
+        self.crest_factor = sim.map.constants["crest_factor"]
+        self.crest = 0.0  # [rad/s]: the largest crest speed of the wave so far (2π f crest factor |Z|)
 
     def boundary(self):
         net = self.sim.thermal
@@ -170,8 +172,11 @@ class Watch:
         # the contact never gives energy
         assert e.contact - self.contact >= -1e-6 * max(1.0, abs(e.contact)), e.contact - self.contact
         self.contact = e.contact
-        # the speed: the drive alone reaches the no-load speed at the largest drive, a load may push further
-        kinetic_max = 0.5 * sim.inertia * (1.25 * self.speed_max) ** 2 + load_work
+        # the speed: the drive alone reaches the no-load speed at the largest drive, or, where the contact is
+        # unstable and the wave swings above its steady amplitude, at most the crest speed of the largest wave
+        # (the contact cannot drive the rotor past the crests); a load may push further
+        self.crest = max(self.crest, 2.0 * math.pi * state.drive_frequency * self.crest_factor * modal)
+        kinetic_max = 0.5 * sim.inertia * max(1.25 * self.speed_max, self.crest) ** 2 + load_work
         assert 0.5 * sim.inertia * speed * speed <= kinetic_max, (speed, load_work)
         # unpowered with no wave, below the friction torque: Coulomb's deceleration, then held
         torque = abs(state.load_torque)
