@@ -34,6 +34,15 @@ def _decoded(schema, text, data):
 _STORES = {}
 
 
+def _differing(a, b, path=""):
+    """The paths (and values) where two plain messages differ, for the failure's text."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return [d for k in sorted(a.keys() | b.keys()) for d in _differing(a.get(k), b.get(k), f"{path}.{k}")]
+    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        return [d for i, (x, y) in enumerate(zip(a, b, strict=True)) for d in _differing(x, y, f"{path}[{i}]")]
+    return [] if a == b else [f"{path}: {a!r} != {b!r}"]
+
+
 @pytest.mark.parametrize("name", scenario.packaged())
 def test_engine_and_graph_record_the_same_states(name, tmp_path):
     s = scenario.load(name)
@@ -49,6 +58,7 @@ def test_engine_and_graph_record_the_same_states(name, tmp_path):
         for i, ((t, x), (u, y)) in enumerate(zip(records, others, strict=True)):
             assert t == u, f"{name} {topic} message {i}: log time {t} (graph) against {u} (engine)"
             if not same_cdr(x, y):
-                assert _decoded(schema, text, x) == _decoded(schema, text, y), f"{name} {topic} message {i} at {t} ns"
+                g, e = _decoded(schema, text, x), _decoded(schema, text, y)
+                assert g == e, f"{name} {topic} message {i} at {t} ns, graph != engine in: {_differing(g, e)}"
     ticks = round(s.duration * 100) + 1
     assert len(a["/twm/motor_state"][2]) == len(a["/twm/driver_status"][2]) == ticks  # every tick, once, to the end

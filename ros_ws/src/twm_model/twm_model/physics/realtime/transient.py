@@ -66,11 +66,11 @@ N_OUT = 23
 P_L_ELEC, P_L_STATOR, P_L_CONTACT, P_L_LOAD = range(4)
 N_LEDGER = 4
 
-#: Below this fraction of the map's largest amplitude there is no wave: the rotor is held or slides by
-#: plain friction.
+#: Below this fraction of the map's largest amplitude there is no wave to speak of: the motor reports itself
+#: unpowered (the rotor meets plain friction already below the map's smallest amplitude).
 NO_WAVE = 1e-4
-#: Speed scale of the sliding friction's smoothing where the wave is below the map, blended into the map's
-#: torque (τ = -τ_f tanh(Ω / FRICTION_SMOOTHING)) [rad/s]; with no wave at all the friction is Coulomb's.
+#: Speed scale of the sliding friction's smoothing in the torque output below the map, blended into the map's
+#: torque (τ = -τ_f tanh(Ω / FRICTION_SMOOTHING)) [rad/s]; the rotor's dynamics there use Coulomb's friction.
 FRICTION_SMOOTHING = 1e-3
 #: Largest relative change of the stator wave over one envelope step, and the deepest step halving.
 MAX_CHANGE = 0.2
