@@ -227,12 +227,11 @@ class MotorRuntime:
         stiffness, spring_zero, use_topic, inertia; those not given take their defaults), keeping the external
         torque received. Raises :class:`~twm_interface.Refused` naming a bad field (the load is kept)."""
         try:
-            request = SET_LOAD.defaults() | SET_LOAD.check_all(fields)
+            self.set_period_load(**fields)
         except Refused as exc:
             self.inputs.refuse("set_load", exc)
             raise
         self.inputs.take("set_load")
-        self._set_load(request)
 
     def set_period_load(self, **fields):
         """A load computed for the period ahead by whoever composes the motor (a robot arm's, on top of the
