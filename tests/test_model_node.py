@@ -172,8 +172,8 @@ def test_in_real_time_the_node_takes_each_period_s_commands_and_rejects_bad_ones
     assert "frequency" in {kv.key: kv.value for kv in rejected()[0].values}["last_refusal"]
     assert graph.states[-1].speed > 1.0 and graph.states[-1].drive_frequency == 40.8e3  # the last good drive
     graph.silent = True  # stale after command_timeout (rejected commands never refreshed it)
-    graph.spin_until(lambda: graph.states[-1].input_power == 0.0)
-    assert any("timed out" in s.message for d in graph.diagnostics[n:] for s in d.status)
+    timed_out = lambda: any("timed out" in s.message for d in graph.diagnostics[n:] for s in d.status)  # noqa: E731
+    graph.spin_until(lambda: timed_out() and graph.states[-1].input_power == 0.0)  # diagnostics come at 1 Hz
 
 
 def test_with_use_sim_time_the_node_follows_clock_and_takes_the_commands(graph):
