@@ -108,6 +108,12 @@ def test_a_republished_step_is_answered_again_and_never_run_twice():
     assert rt.feedback(feedback(0.02)) == []  # published again while waiting: it does not release itself
     assert stamps(rt.command(command(0.02))) == [(0.02, False)]
     assert runs == [0.01, 0.02]
+    # the repeats are not new inputs: counted apart, not in the diagnostics (a stepping run's recording must
+    # not depend on the wall-clock delay that made the model publish a step again)
+    assert rt.inputs.taken["electrical_feedback"] == 3 and rt.inputs.repeats["electrical_feedback"] == 2
+    assert rt.temperature(0.02, 30.0) == rt.temperature(0.02, 30.0) == []
+    assert rt.inputs.taken["temperature"] == 1 and rt.inputs.repeats["temperature"] == 1
+    assert not any("repeat" in key for key in rt.inputs.values())
 
 
 def test_expiry_runs_the_waiting_update_and_stops_waiting_for_commands_until_one_arrives():

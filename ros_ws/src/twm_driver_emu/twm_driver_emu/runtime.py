@@ -186,7 +186,7 @@ class DriverRuntime:
     def encoder(self, t, position):
         """An encoder sample: shaft position [rad] at ``t`` [s]; ignored while the encoder is off; a position
         outside :data:`~twm_driver_emu.interface.JOINT_STATE`'s range is refused."""
-        if not self.driver.encoder_enabled:
+        if not self.driver.encoder_enabled or self.inputs.repeat("joint_states", t, position):
             return []
         try:
             position = JOINT_STATE.check("position", position)
@@ -199,7 +199,9 @@ class DriverRuntime:
 
     def temperature(self, t, celsius):
         """A sample of the motor's temperature sensor [degC] at ``t`` [s] (checked as
-        :data:`~twm_driver_emu.interface.TEMPERATURE`)."""
+        :data:`~twm_driver_emu.interface.TEMPERATURE`); a repeat of the last sample is dropped."""
+        if self.inputs.repeat("temperature", t, celsius):
+            return []
         try:
             celsius = TEMPERATURE.check("temperature", celsius)
         except Refused as exc:
@@ -215,9 +217,13 @@ class DriverRuntime:
         ``expect_aux``: before the first update, the auxiliary inputs (:data:`AUX_INPUTS`) that will deliver a
         sample stamped like it (their publishers are on the graph), which the first update then waits for in
         lockstep; later updates learn that from the stamps. A sample with the stamp last answered is answered
-        again (``repeat``); an older one is ignored. A sample whose fields are outside
+        again (``repeat``), and a repeat of the last sample (the model published the step again) is not
+        counted (:mod:`twm_interface.counts`); an older one is ignored. A sample whose fields are outside
         :data:`~twm_driver_emu.interface.ELECTRICAL_FEEDBACK` is refused (counted, reported, no update).
         """
+        last = self._last
+        if self.inputs.repeat("electrical_feedback", fb.t, fb):
+            return [dataclasses.replace(last, diagnostics=False, repeat=True)] if last and fb.t == last.t else []
         try:
             for name in _FEEDBACK_FIELDS:
                 ELECTRICAL_FEEDBACK.check(name, getattr(fb, name))
@@ -226,7 +232,6 @@ class DriverRuntime:
             return []
         self.inputs.take("electrical_feedback")
         self.latest_feedback_t = fb.t if self.latest_feedback_t is None else max(self.latest_feedback_t, fb.t)
-        last = self._last
         if last is not None and fb.t <= last.t:
             return [dataclasses.replace(last, diagnostics=False, repeat=True)] if fb.t == last.t else []
         if self.gate.last_t is None:

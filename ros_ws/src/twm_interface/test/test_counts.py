@@ -1,4 +1,4 @@
-"""Input counts: every message sent is taken or counted lost; refusals are counted and reported once."""
+"""Input counts: every message sent is taken, refused, repeated or counted lost; refusals are reported once."""
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -24,6 +24,15 @@ def test_refusals_are_counted_and_reported_once():
     assert counts.reports() == [text] and counts.reports() == []
     values = counts.values()
     assert values["command_taken"] == 1 and values["load_torque_refused"] == 1 and values["last_refusal"] == text
+
+
+def test_a_message_offered_again_with_its_stamp_and_fields_is_a_repeat():
+    counts = InputCounts(["x"])
+    assert not counts.repeat("x", 1, (1.0, float("nan")))
+    assert counts.repeat("x", 1, (1.0, float("nan"))) and counts.repeat("x", 1, (1.0, float("nan")))
+    assert not counts.repeat("x", 1, (2.0, 0.0)) and not counts.repeat("x", 2, (2.0, 0.0))
+    assert not counts.repeat("x", 1, (2.0, 0.0))  # only the last one offered is repeated
+    assert counts.repeats == {"x": 2} and "x_repeats" not in counts.values()
 
 
 def test_message_info_of_rclpy():

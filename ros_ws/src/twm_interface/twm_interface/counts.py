@@ -6,8 +6,13 @@ sent that the node never took: a subscription's queue overflowed, or the middlew
 message carries its publisher's id and the publisher's sequence number (``publication_sequence_number``,
 counting from 1 at the publisher's first message); a gap between two numbers of one publisher, and the
 numbers before the first one taken, are lost messages. So messages published before the subscription
-matched count as lost too: every message sent is taken or counted lost. Without sequence numbers (a
-middleware that gives none) nothing is counted lost.
+matched count as lost too: every message sent is taken, refused, repeated or counted lost. Without sequence
+numbers (a middleware that gives none) nothing is counted lost.
+
+A repeat is a lockstep re-send: a stepping model that waits long for its command publishes the step's outputs
+again (a peer may have missed them), and a peer that had answered them answers again with the same message.
+A repeat is not a new input: it is dropped, counted in ``repeats`` but not in the diagnostics, so that what a
+stepping run records does not depend on the wall-clock timing that caused the re-send.
 """
 
 
@@ -19,9 +24,11 @@ class InputCounts:
         self.taken = dict.fromkeys(names, 0)
         self.refused = dict.fromkeys(names, 0)
         self.lost = dict.fromkeys(names, 0)
+        self.repeats = dict.fromkeys(names, 0)
         self.last = ""
         self._sequence = {}  # (input, publisher id) -> the last sequence number taken
         self._reports = []
+        self._last_offer = {}  # input -> (stamp, fields) of the last message offered (:meth:`repeat`)
 
     def sequence(self, name, publisher, number):
         """A message of input ``name`` from ``publisher`` (any hashable id) with sequence ``number`` (None:
@@ -34,6 +41,17 @@ class InputCounts:
         gap = max(number - last - 1, 0)
         self.lost[name] += gap
         return gap
+
+    def repeat(self, name, stamp, fields):
+        """True (and counted in ``repeats``) when a message of input ``name`` stamped ``stamp`` with ``fields``
+        (compared by their ``repr``, so NaN equals NaN) is the last one offered here again: a re-send, to drop
+        (module docstring)."""
+        last = self._last_offer.get(name)
+        if last is not None and last[0] == stamp and repr(last[1]) == repr(fields):
+            self.repeats[name] += 1
+            return True
+        self._last_offer[name] = (stamp, fields)
+        return False
 
     def take(self, name):
         """One ``name`` input accepted."""

@@ -57,6 +57,18 @@ def test_a_rejected_command_keeps_the_drive_counts_and_still_answers_the_lockste
     assert diag.values["last_refusal"] == reason
 
 
+def test_a_command_sent_again_for_a_step_published_again_is_dropped_as_a_repeat(stepping):
+    """The driver answers outputs the model published again (it waited long) with the same command again."""
+    rt = stepping()
+    assert rt.command(0, 0, **dict(ON, frequency=math.nan)) is not None  # refused
+    assert rt.command(0, 0, **dict(ON, frequency=math.nan)) is None  # a repeat (NaN equals NaN here): dropped
+    assert rt.command(0, 0, **ON) is None and rt.command(0, 0, **ON) is None
+    assert rt.inputs.refused["drive_command"] == 1 and rt.inputs.taken["drive_command"] == 1
+    assert rt.inputs.repeats["drive_command"] == 2 and len(rt.pending) == 1
+    assert not any("repeat" in key for key in rt.event_diagnostic(0).values)
+    assert rt.command(10 * MS, 0, **ON) is None and rt.inputs.taken["drive_command"] == 2  # the next step's
+
+
 def test_without_commands_the_output_goes_off_after_the_timeout(stepping):
     rt = stepping(command_timeout=0.05)
     rt.command(0, 0, **ON)

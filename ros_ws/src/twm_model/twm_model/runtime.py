@@ -190,8 +190,12 @@ class MotorRuntime:
 
         Returns the refusal text (the previous drive is kept), or None. In stepping a command stamped more
         than :data:`~twm_model.interface.MAX_STAMP_AHEAD` after the model's time is refused and does not answer
-        the lockstep; a command refused for its fields still answers it for its time.
+        the lockstep; a command refused for its fields still answers it for its time. In stepping a repeat of
+        the last command (a peer's answer to outputs published again) is dropped (:mod:`twm_interface.counts`).
         """
+        if self.mode == "stepping" and self.inputs.repeat(
+                "drive_command", stamp_ns, (enable, amplitude_a, amplitude_b, frequency, phase_b, harmonics)):
+            return None
         if self.mode == "stepping" and stamp_ns > self.time_ns + MAX_STAMP_AHEAD * 1e9:
             return self.inputs.refuse("drive_command", Refused(
                 DRIVE_COMMAND.qualified("header.stamp"), stamp_ns * 1e-9,

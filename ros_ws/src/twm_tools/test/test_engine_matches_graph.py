@@ -9,6 +9,11 @@ values (floats compared exactly) and stamps. The graph's bag is read back whole 
 (the model's and the driver's diagnostics) are compared as a set: which of two publishers the recorder hears
 first at one instant is not part of the run."""
 
+import os
+import signal
+import threading
+import time
+
 import pytest
 from twm_bag_compare import plain, read_both, read_raw, same_cdr
 
@@ -43,11 +48,8 @@ def _differing(a, b, path=""):
     return [] if a == b else [f"{path}: {a!r} != {b!r}"]
 
 
-@pytest.mark.parametrize("name", scenario.packaged())
-def test_engine_and_graph_record_the_same_states(name, tmp_path):
-    s = scenario.load(name)
-    graph = ScenarioRunner(s, mode="stepping", run_dir=tmp_path / "graph").run()
-    engine = Engine(s, run_dir=tmp_path / "engine").run()
+def _assert_same_states(name, graph, engine):
+    """The graph's and the engine's bags hold the same topics, schemas and messages at the same log times."""
     read_both(graph.bag)  # the two independent readers agree on the graph's recording
     a, b = read_raw(find_mcap(graph.bag)), read_raw(find_mcap(engine.bag))
     assert sorted(a) == sorted(b)
@@ -60,5 +62,47 @@ def test_engine_and_graph_record_the_same_states(name, tmp_path):
             if not same_cdr(x, y):
                 g, e = _decoded(schema, text, x), _decoded(schema, text, y)
                 assert g == e, f"{name} {topic} message {i} at {t} ns, graph != engine in: {_differing(g, e)}"
+    return a
+
+
+@pytest.mark.parametrize("name", scenario.packaged())
+def test_engine_and_graph_record_the_same_states(name, tmp_path):
+    s = scenario.load(name)
+    graph = ScenarioRunner(s, mode="stepping", run_dir=tmp_path / "graph").run()
+    engine = Engine(s, run_dir=tmp_path / "engine").run()
+    a = _assert_same_states(name, graph, engine)
     ticks = round(s.duration * 100) + 1
     assert len(a["/twm/motor_state"][2]) == len(a["/twm/driver_status"][2]) == ticks  # every tick, once, to the end
+
+
+def test_a_driver_paused_until_the_model_publishes_a_step_again_changes_nothing(tmp_path):
+    """Only the wire shows it: a driver that stalls (a loaded machine) makes the waiting model publish the
+    step's outputs again, and the driver, resumed, answers each copy. The copies are repeats, not new inputs:
+    the recording, the nodes' input counts in their diagnostics among it, is the engine's."""
+    s = scenario.load("example")
+    runner = ScenarioRunner(s, mode="stepping", run_dir=tmp_path / "graph")
+    paused = {}
+
+    def pause():  # at 1 s of motor time stop the driver until the recorder has heard the model publish again
+        try:
+            while getattr(runner, "sim_time", 0.0) < 1.0:
+                time.sleep(0.005)
+            driver = next(p for p in runner.graph.procs if p.name == "driver")
+            before = runner.recorder.repeats
+            os.kill(driver.proc.pid, signal.SIGSTOP)
+            try:
+                deadline = time.monotonic() + 60.0
+                while runner.recorder.repeats < before + 2 and time.monotonic() < deadline:
+                    time.sleep(0.005)
+            finally:
+                os.kill(driver.proc.pid, signal.SIGCONT)
+            paused.update(at=runner.sim_time, repeats=runner.recorder.repeats - before)
+        except Exception as exc:  # noqa: BLE001 - reported by the test below
+            paused["error"] = repr(exc)
+
+    thread = threading.Thread(target=pause, daemon=True)
+    thread.start()
+    graph = runner.run()
+    thread.join(10.0)
+    assert "error" not in paused and paused["repeats"] >= 2, paused  # the model did publish the step again
+    _assert_same_states("example, driver paused", graph, Engine(s, run_dir=tmp_path / "engine").run())
