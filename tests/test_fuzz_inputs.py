@@ -4,7 +4,7 @@ between their messages) and the scenario parser, fed nasty values (tests/fuzz_va
 Each example is a fresh plant (twm_tools.engine.Plant: the motor and the driver ticking in lockstep) and a
 random sequence of inputs between ticks. Nothing may raise but the declared refusal (Refused, a ValueError,
 from SetLoad; RunError from a refused parameter set; ScenarioError from the parser); a refused input keeps
-the last good state; the counts are exact (taken + refused = sent, per input); no output field is NaN or
+the last good state; the counts are exact (taken + refused + repeated = sent, per input); no output field is NaN or
 infinite but those the message files declare NaN-able. The example counts are bounded (the file: well under 90 s).
 """
 
@@ -91,7 +91,8 @@ class Fuzzed:
     def check_counts(self):
         for who, runtime in (("model", self.plant.motor), ("driver", self.plant.driver)):
             for name, n in self.sent[who].items():
-                assert runtime.inputs.taken[name] + runtime.inputs.refused[name] == n, (who, name)
+                inputs = runtime.inputs  # a message sent again at its stamp unchanged is a repeat
+                assert inputs.taken[name] + inputs.refused[name] + inputs.repeats[name] == n, (who, name)
                 assert runtime.inputs.lost[name] == 0
 
     def model(self, kind, value):
