@@ -130,7 +130,7 @@ class Graph:
 
     def _complete(self, ns):
         s = self.samples.get(ns)
-        return s is not None and s.status is not None and s.drive is not None
+        return s is not None and None not in (s.state, s.feedback, s.status, s.drive)
 
     def series(self, t0=-math.inf, t1=math.inf):
         """Samples with motor state, feedback and driver status, in time order, t0 <= t <= t1."""

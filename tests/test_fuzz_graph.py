@@ -153,12 +153,16 @@ def test_nodes_survive_random_good_and_bad_input_and_count_every_refusal(tmp_pat
         sent["driver_command"] += 1
         bad["driver_command"] += 1
 
-        def settled():
+        def settled():  # every count asserted below has reached the newest diagnostics of its node (the model
+            # also takes the driver's DriveCommands: its drive_command counts are more than this process sent)
             m, d = _counts(diagnostics, "twm_model: motor"), _counts(diagnostics, "twm_driver: inputs")
-            return (sum(m.get(f"load_torque_{k}", 0) for k in ("taken", "refused", "lost")) == sent["load_torque"]
-                    and sum(d.get(f"driver_command_{k}", 0) for k in ("taken", "refused", "lost"))
-                    == sent["driver_command"] and m.get("set_load_taken", -1) + m.get("set_load_refused", 0)
-                    == sum(calls["set_load"]))
+            total = lambda c, kind: sum(c.get(f"{kind}_{k}", 0) for k in ("taken", "refused", "lost"))  # noqa: E731
+            return (total(m, "load_torque") == sent["load_torque"] and total(d, "driver_command") == sent["driver_command"]
+                    and bad["drive_command"] <= m.get("drive_command_refused", 0) + m.get("drive_command_lost", 0)
+                    and (m.get("set_load_taken"), m.get("set_load_refused")) == tuple(calls["set_load"])
+                    and (d.get("inject_fault_taken"), d.get("inject_fault_refused")) == tuple(calls["inject_fault"])
+                    and m.get("parameters_refused") == calls["model_parameters"][1]
+                    and (d.get("parameters_taken"), d.get("parameters_refused")) == tuple(calls["driver_parameters"]))
 
         g.spin_until(settled, "the nodes' counts of everything sent", 60.0)
         alive = [p.alive() for p in g.procs]

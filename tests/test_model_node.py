@@ -130,12 +130,13 @@ def test_bad_commands_are_rejected_with_diagnostics_and_stale_ones_drop_the_driv
     running = graph.states[-1]
     assert running.speed > 1.0  # the last good drive is kept (rejected commands do not reset the timeout)
     graph.silent = True  # no more commands: stale after command_timeout
-    graph.spin_until(lambda: graph.sim_time() >= 0.9)
+    texts = lambda: [(s.message, {kv.key: kv.value for kv in s.values}) for d in graph.diagnostics  # noqa: E731
+                     for s in d.status if s.name == "twm_model: motor"]
+    graph.spin_until(lambda: graph.sim_time() >= 0.9 and any("timed out" in msg for msg, _ in texts()))
     for m in graph.states:
         assert all(math.isfinite(getattr(m, f)) for f in ("speed", "position", "input_power", "stator_amplitude",
                                                           "stator_temperature", "interface_torque"))
-    texts = [(s.message, {kv.key: kv.value for kv in s.values}) for d in graph.diagnostics for s in d.status
-             if s.name == "twm_model: motor"]
+    texts = texts()
     assert any("last input refused: drive_command: DriveCommand." in msg for msg, _ in texts)
     assert int(texts[-1][1]["drive_command_refused"]) >= 4
     reasons = " ".join(v["last_refusal"] for _, v in texts)
@@ -197,7 +198,7 @@ def test_with_use_sim_time_the_node_follows_clock_and_takes_the_commands(graph):
 def test_joint_state_velocity_is_the_derivative_of_position(graph):
     graph.command = _command(150.0, 41.0e3)
     graph.start(publish_rate=200.0, duration=0.15)
-    graph.spin_until(lambda: graph.sim_time() >= 0.15)
+    graph.spin_until(lambda: graph.joints and _ns(graph.joints[-1].header.stamp) >= 0.15e9)
     joints = [j for j in graph.joints if _ns(j.header.stamp) > 0.05e9]
     assert all(j.name == ["twm_shaft"] for j in joints)
     t = np.array([_ns(j.header.stamp) * 1e-9 for j in joints])

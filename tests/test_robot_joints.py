@@ -115,7 +115,8 @@ def run_robot(tmp, robot_path, info, controller, until, *, pause=None, record=Fa
                 break
             pause[1](graph)
             standin.resume()
-        graph.spin_until(lambda: all(end in d for d in (run.truth, run.status)), "the last tick's outputs", timeout=60)
+        topics = (run.truth, run.status, *run.motor_state.values(), *run.driver_status.values())
+        graph.spin_until(lambda: all(end in d for d in topics), "the last tick's outputs", timeout=60)
     finally:
         if recorder is not None:
             recorder.close()

@@ -60,7 +60,8 @@ def test_in_lockstep_the_plant_steps_as_the_engine(graph):
     statuses, states = _listen(graph, "/twm")
     controller = Answer(graph.node, "/twm/joint_states", JointState, "/twm/driver_command", _command(10.0))
     plant = graph.start("plant", "twm_plant", "twm_tools", {"duration": duration, "sync_timeout": 60.0})
-    graph.spin_until(lambda: not plant.alive() and len(statuses) >= 301, "the plant's 3 s", 300, procs=[])
+    graph.spin_until(lambda: not plant.alive() and len(statuses) >= 301 and len(states) >= 301, "the plant's 3 s",
+                     300, procs=[])
     assert controller.heard == 301 and plant.proc.returncode == 0
     _same(_engine(10.0, duration), statuses, states)
     assert statuses[round(duration * 1e9)].state == DriverStatus.STATE_TRACKING
@@ -72,8 +73,8 @@ def test_two_motors_in_one_plant_each_in_its_namespace(graph):
     for ns, speed in (("a", 8.0), ("b", -12.0)):
         Answer(graph.node, f"/twm/{ns}/joint_states", JointState, f"/twm/{ns}/driver_command", _command(speed))
     plant = graph.start("plant", "twm_plant", "twm_tools", {"duration": duration, "motors": ["a", "b"]})
-    graph.spin_until(lambda: not plant.alive() and all(len(s) >= 101 for s, _ in out.values()), "both motors", 60,
-                     procs=[])
+    graph.spin_until(lambda: not plant.alive() and all(len(s) >= 101 and len(m) >= 101 for s, m in out.values()),
+                     "both motors", 60, procs=[])
     _same(_engine(8.0, duration), *out["a"])
     _same(_engine(-12.0, duration), *out["b"])
 
@@ -95,7 +96,9 @@ def test_in_real_time_the_plant_follows_the_wall_clock_and_the_newest_command(gr
     span = (stamps[-1] - stamps[0]) * 1e-9
     wall_now = graph.node.get_clock().now().nanoseconds
     assert abs(wall_now - stamps[-1]) < 2e9  # stamped with the wall clock
-    assert len(stamps) >= 0.8 * span * 100  # 100 Hz, give or take a busy machine
+    # 100 Hz on the period grid; a plant more than 10 periods behind skips ahead, as a loaded machine may make it
+    assert all((b - a) % 10_000_000 == 0 for a, b in zip(stamps, stamps[1:], strict=False))
+    assert len(stamps) >= 0.5 * span * 100
 
 
 

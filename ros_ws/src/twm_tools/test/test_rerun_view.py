@@ -252,16 +252,16 @@ def test_twm_view_live_streams_a_running_graph_to_a_connected_viewer(tmp_path):
         logged = int(r.stdout.split("Logged ")[1].split()[0])
         assert logged > 100, r.stdout
         deadline = time.monotonic() + 30
-        entities = set()
-        while time.monotonic() < deadline:
+        entities, wanted = set(), {"/speed/motor", "/temperature/stator", "/wave3d/stator"}
+        while time.monotonic() < deadline:  # until the viewer has taken in every entity asserted
             state = viewer.get_state()
             if state.recordings:
                 schema = viewer.get_recording_schema(state.recordings[0].store_id, paths_only=True)
                 entities = {e.entity_path for e in schema.entities}
-                if "/speed/motor" in entities:
+                if wanted <= entities:
                     break
             time.sleep(0.2)
-        assert {"/speed/motor", "/temperature/stator", "/wave3d/stator"} <= entities, sorted(entities)
+        assert wanted <= entities, sorted(entities)
         assert read_rrd(saved)["/speed/motor"] > 50  # and the same data in the saved file
     finally:
         peer.stdin.close()
