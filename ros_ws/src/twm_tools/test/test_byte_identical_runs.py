@@ -2,9 +2,9 @@
 
 Both ways of running a scenario: the in-process engine (``twm run``) and the graph (``twm run --graph``:
 twm_model and twm_driver processes over FastDDS, recorded from the wire). The MCAP files are read raw (no
-decoding): the CDR bytes of every message and its log time must be equal. On the graph the nodes publish
-zero-padded CDR wherever a message holds strings (rclpy's serialisation leaves padding uninitialised, so two
-equal diagnostics could differ in their bytes).
+decoding): the CDR bytes of every message and its log time must be equal (the messages of one topic sharing a
+log time as a set). On the graph the nodes publish zero-padded CDR wherever a message holds strings (rclpy's
+serialisation leaves padding uninitialised, so two equal diagnostics could differ in their bytes).
 """
 
 import collections
@@ -33,7 +33,11 @@ def _assert_identical(a, b):
     assert sorted(a) == sorted(b)
     for topic, records in a.items():
         assert len(records) == len(b[topic]), topic
-        differ = [i for i, (x, y) in enumerate(zip(records, b[topic], strict=True)) if x != y]
+        assert [t for t, _ in records] == [t for t, _ in b[topic]], f"{topic}: log times differ"
+        # messages sharing a log time compared as a set: which of two publishers (the model's and the driver's
+        # diagnostics at one instant) the recorder hears first is not part of the run
+        ours, theirs = sorted(records), sorted(b[topic])
+        differ = [i for i, (x, y) in enumerate(zip(ours, theirs, strict=True)) if x != y]
         assert not differ, f"{topic}: {len(differ)} of {len(records)} messages differ, the first at index {differ[0]}"
 
 
