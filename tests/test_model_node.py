@@ -79,7 +79,7 @@ def _command(amplitude=150.0, frequency=40.8e3, phase=math.pi / 2, enable=True):
 
 
 def test_settled_speed_matches_the_steady_state_solver_and_start_up_takes_milliseconds(graph):
-    """Requirement 8: settled speed within 1 % of the steady-state solver; start-up of the order of ms."""
+    """Settled speed within 1 % of the steady-state solver; start-up of the order of ms."""
     graph.command = _command(150.0, 40.8e3)
     graph.start(ideal_wave=True, ambient_temperature=40.0, cooling="forced_air", cooling_air_temperature=40.0,
                 publish_rate=1000.0, duration=0.3)

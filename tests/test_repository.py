@@ -78,3 +78,13 @@ def test_ruff_is_configured_in_exactly_one_place():
         if "[tool.ruff" in sub.read_text():
             places.append(str(sub.relative_to(ROOT)))
     assert places == ["pyproject.toml"], places
+
+
+def test_no_issue_numbers_in_the_code():
+    """Code and its comments say what and why, not which tracker item asked for it (history goes to docs/)."""
+    files = subprocess.run(["git", "ls-files", "*.py", "*.yaml", "*.toml", "*.cfg", "*.xml", "Makefile", "*.msg",
+                            "*.srv"], cwd=ROOT, capture_output=True, text=True, check=True).stdout.split()
+    pattern = re.compile(r"\bissue\s*#?\d+|\brequirement\s+\d+", re.IGNORECASE)
+    found = [f"{name}:{i}" for name in files for i, line in enumerate((ROOT / name).read_text().splitlines(), 1)
+             if pattern.search(line)]
+    assert not found, found

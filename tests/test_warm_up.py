@@ -1,4 +1,4 @@
-"""The thermal narrative of the thesis's Figure 3.41 (issue 6, requirement 3) over long runs.
+"""The thermal narrative of the thesis's Figure 3.41 over long runs.
 
 The USR60 (0.115 in rotor) under the Shinsei-style driver (amplitude hold, constant speed input), 22 °C
 ambient, cooling air at ambient: the model's physics and the driver's logic in one process
