@@ -93,6 +93,12 @@ def test_real_time_catches_up_with_the_clock_but_not_after_a_stall(stepping):
     assert rt.sim.time - t0 == pytest.approx(0.1)
 
 
+def test_the_map_is_read_once_per_process_whoever_hears_of_its_build():
+    first = from_parameters({"mode": "stepping"}, progress=lambda done, total: None)
+    again = from_parameters({"mode": "stepping"}, progress=lambda done, total: None)
+    assert again.sim.map is first.sim.map is from_parameters({"mode": "stepping"}).sim.map
+
+
 def test_parameters_are_checked_and_unknown_ones_refused():
     assert check_parameters({"cooling": "liquid"}) == \
         "twm_model.cooling = 'liquid': one of natural, forced_air"

@@ -15,7 +15,6 @@ the same states on the graph and in one process.
 """
 
 import dataclasses
-import functools
 import math
 from dataclasses import dataclass, field
 
@@ -127,10 +126,16 @@ def from_parameters(params, progress=None):
     return runtime
 
 
-@functools.lru_cache(maxsize=8)
+_MAPS = {}  # (preset, rotor, ideal) -> OperatingMap read in this process
+
+
 def _operating_map(preset, rotor, ideal, progress):
-    """The operating-point map (:func:`opmap.load_or_build`), read once per process (it is not modified)."""
-    return opmap.load_or_build(preset, rotor, ideal=ideal, progress=progress)
+    """The operating-point map (:func:`opmap.load_or_build`), read once per process (it is not modified);
+    ``progress`` hears of a build, and is not part of what the map is."""
+    key = (preset, rotor, ideal)
+    if key not in _MAPS:
+        _MAPS[key] = opmap.load_or_build(preset, rotor, ideal=ideal, progress=progress)
+    return _MAPS[key]
 
 
 class MotorRuntime:
