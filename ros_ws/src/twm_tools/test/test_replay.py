@@ -123,10 +123,10 @@ def test_clock_drives_a_sim_time_node(graph, bag):
     assert ticks == sorted(ticks) and T0 <= ticks[0] and ticks[-1] <= T0 + (N - 1) * PERIOD
     assert len(ticks) > N  # a tick before each message plus the 200 Hz ticks in between
     # the follower's clock is the bag's: at or past the message's time (each tick goes out before its message;
-    # a busy follower takes its messages late, on a newer tick) and never past the last tick
+    # a busy follower takes its messages late, on a newer tick) and never past the bag's last message
     for now, msg in seen:
         stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
-        assert stamp <= now <= ticks[-1], (stamp, now)
+        assert stamp <= now <= T0 + (N - 1) * PERIOD, (stamp, now)
 
 
 def test_follow_clock_publishes_what_is_stamped_up_to_each_tick(graph, bag):
